@@ -1,0 +1,20 @@
+//! `sead_planner`: a UAV suppression-of-enemy-air-defence (SEAD) mission planner built
+//! on deep reinforcement learning, after Yue et al., "Deep Reinforcement Learning for
+//! UAV Intelligent Mission Planning".
+//!
+//! A PPO policy is trained offline in a deterministic 2-D simulator, exported to ONNX,
+//! and an online planner rolls the simulator forward with that policy to turn an
+//! initial situation into a decision sequence that a controller can fly.
+//!
+//! # Layout
+//! * [`rng`] — the seeded generator behind every random draw.
+//! * [`sim`] — the simulator: scenarios, engine, observations, rewards,
+//!   randomisation, scripted tactics, vectorised environments. No I/O.
+//! * [`policy`] — the policy contract: the actor-critic network, its ONNX export and
+//!   the ONNX Runtime loader that checks a model before serving it.
+//! * [`cli`] — the command-line interface behind the binary.
+
+pub mod cli;
+pub mod policy;
+pub mod rng;
+pub mod sim;

@@ -1,0 +1,631 @@
+//! The engine: state, the engagement rules of `sead-model.md` in their fixed order, and
+//! the Gymnasium-style `reset` / `step` contract.
+//!
+//! One step, in this order: (1) every live UAV moves by its command (eq. 12; a UAV
+//! that leaves the map takes no further part); (2) jamming is recomputed; (3) each
+//! ready SAM destroys the nearest live UAV within its current range (ties: lowest
+//! index) and then stays busy for `reengage_steps`; (4) each live fighter destroys
+//! every live SAM within its attack range; (5) the outcome: failure if a
+//! non-expendable UAV was lost or any UAV left the map (failure wins over success in
+//! the same step), success if every SAM is destroyed, truncation at the step cap.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use super::action::{map_action, Command};
+use super::randomise::sample_situation;
+use super::reward::{potential, step_reward};
+use super::scenario::{Scenario, UavRole};
+use crate::rng::Rng;
+
+/// Positions of every unit at t = 0: the input of a plan.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Situation {
+    /// UAV start positions in km, in the scenario's UAV order.
+    pub uavs: Vec<[f64; 2]>,
+    /// SAM positions in km, in the scenario's SAM order.
+    pub sams: Vec<[f64; 2]>,
+}
+
+impl Situation {
+    /// The scenario's nominal start.
+    pub fn nominal(scenario: &Scenario) -> Situation {
+        Situation {
+            uavs: scenario.uavs.iter().map(|u| u.nominal_start).collect(),
+            sams: scenario.sams.iter().map(|s| s.nominal_pos).collect(),
+        }
+    }
+
+    /// Every reason this situation cannot start an episode of `scenario`, each naming
+    /// the field (`uavs[1]`, `sams[0]`) and why. Empty when it is valid.
+    pub fn problems(&self, scenario: &Scenario) -> Vec<(String, String)> {
+        let mut out = Vec::new();
+        let l = scenario.map_size_km;
+        if self.uavs.len() != scenario.uavs.len() {
+            let roles: Vec<&str> = scenario.uavs.iter().map(|u| u.role.as_str()).collect();
+            out.push((
+                "uavs".into(),
+                format!(
+                    "scenario {} needs {} UAVs ({}), got {}",
+                    scenario.name,
+                    scenario.uavs.len(),
+                    roles.join(", "),
+                    self.uavs.len()
+                ),
+            ));
+        }
+        if self.sams.len() != scenario.sams.len() {
+            out.push((
+                "sams".into(),
+                format!(
+                    "scenario {} needs {} SAMs, got {}",
+                    scenario.name,
+                    scenario.sams.len(),
+                    self.sams.len()
+                ),
+            ));
+        }
+        let check_pos = |field: String, p: &[f64; 2], out: &mut Vec<(String, String)>| -> bool {
+            if !p[0].is_finite() || !p[1].is_finite() {
+                out.push((field, "coordinates must be finite numbers".into()));
+                return false;
+            }
+            if p[0] < 0.0 || p[0] > l || p[1] < 0.0 || p[1] > l {
+                out.push((
+                    field,
+                    format!("({}, {}) km is outside the map [0, {l}]²", p[0], p[1]),
+                ));
+                return false;
+            }
+            true
+        };
+        let sams_ok: Vec<bool> = self
+            .sams
+            .iter()
+            .enumerate()
+            .map(|(i, p)| check_pos(format!("sams[{i}]"), p, &mut out))
+            .collect();
+        for (i, p) in self.uavs.iter().enumerate() {
+            if !check_pos(format!("uavs[{i}]"), p, &mut out) {
+                continue;
+            }
+            for (j, s) in self.sams.iter().enumerate() {
+                let Some(spec) = scenario.sams.get(j) else {
+                    continue;
+                };
+                if !sams_ok[j] {
+                    continue;
+                }
+                let d = dist(p, s);
+                if d <= spec.range_km {
+                    out.push((
+                        format!("uavs[{i}]"),
+                        format!(
+                            "starts {d:.2} km from sams[{j}], inside its {} km range at t = 0",
+                            spec.range_km
+                        ),
+                    ));
+                }
+            }
+        }
+        out
+    }
+}
+
+fn dist(a: &[f64; 2], b: &[f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Dynamic state of one UAV.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UavState {
+    /// Position in km.
+    pub pos: Vector2<f64>,
+    /// Not destroyed and still on the map.
+    pub alive: bool,
+    /// Left the map (then also not alive).
+    pub left_map: bool,
+    /// The last command flown (zero speed before the first step).
+    pub last_command: Command,
+}
+
+/// Dynamic state of one SAM.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SamState {
+    /// Position in km.
+    pub pos: Vector2<f64>,
+    /// Not destroyed.
+    pub alive: bool,
+    /// A live jammer is within its jam range of this SAM (after this step's moves).
+    pub jammed: bool,
+    /// Steps during which this SAM still cannot fire (0 = ready).
+    pub cooldown: u32,
+}
+
+impl SamState {
+    /// The SAM's current engagement range given its jamming state.
+    pub fn current_range(&self, spec: &super::scenario::SamSpec) -> f64 {
+        if self.jammed {
+            spec.jammed_range_km
+        } else {
+            spec.range_km
+        }
+    }
+}
+
+/// Everything the next step depends on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    /// Steps taken so far.
+    pub step: u32,
+    /// UAVs in scenario order.
+    pub uavs: Vec<UavState>,
+    /// SAMs in scenario order.
+    pub sams: Vec<SamState>,
+}
+
+/// Why an episode failed.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "reason")]
+pub enum Failure {
+    /// A non-expendable UAV was destroyed.
+    ShotDown {
+        /// Index of the UAV.
+        uav: usize,
+        /// Index of the SAM that fired.
+        by_sam: usize,
+    },
+    /// A UAV left the map.
+    LeftMap {
+        /// Index of the UAV.
+        uav: usize,
+    },
+}
+
+/// How an episode ended.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "status")]
+pub enum Outcome {
+    /// Every SAM destroyed and no non-expendable UAV lost.
+    Success,
+    /// The mission failed.
+    Failure {
+        /// Why.
+        #[serde(flatten)]
+        failure: Failure,
+    },
+    /// The step cap was reached first (a truncation, not a termination).
+    Truncated,
+}
+
+impl Outcome {
+    /// Short label: `success`, `shot_down`, `left_map`, `truncated`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Outcome::Success => "success",
+            Outcome::Failure {
+                failure: Failure::ShotDown { .. },
+            } => "shot_down",
+            Outcome::Failure {
+                failure: Failure::LeftMap { .. },
+            } => "left_map",
+            Outcome::Truncated => "truncated",
+        }
+    }
+}
+
+/// Something that happened during a step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum EventKind {
+    /// A SAM became jammed.
+    JammingOn {
+        /// The SAM.
+        sam: usize,
+    },
+    /// A SAM stopped being jammed.
+    JammingOff {
+        /// The SAM.
+        sam: usize,
+    },
+    /// A SAM fired at a UAV (which is destroyed at once).
+    SamEngaged {
+        /// The SAM.
+        sam: usize,
+        /// The UAV it fired at.
+        uav: usize,
+    },
+    /// A UAV was destroyed by a SAM.
+    UavDestroyed {
+        /// The UAV.
+        uav: usize,
+        /// The SAM that fired.
+        by_sam: usize,
+    },
+    /// A SAM finished reloading and can fire again.
+    SamReady {
+        /// The SAM.
+        sam: usize,
+    },
+    /// A SAM was destroyed by a fighter.
+    SamDestroyed {
+        /// The SAM.
+        sam: usize,
+        /// The fighter.
+        by_uav: usize,
+    },
+    /// A UAV left the map.
+    LeftMap {
+        /// The UAV.
+        uav: usize,
+    },
+}
+
+/// An event with its time.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// The step during which it happened (1 = the first step).
+    pub step: u32,
+    /// Mission time at the end of that step, seconds.
+    pub time_s: f64,
+    /// What happened.
+    #[serde(flatten)]
+    pub kind: EventKind,
+}
+
+/// Side information of `reset` and `step`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Info {
+    /// Steps taken so far.
+    pub step: u32,
+    /// Events of this step (of `reset`: none).
+    pub events: Vec<Event>,
+    /// Set when the episode ended on this step.
+    pub outcome: Option<Outcome>,
+}
+
+/// What `step` returns: Gymnasium's `(obs, reward, terminated, truncated, info)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepResult {
+    /// Observation after the step.
+    pub obs: Vec<f32>,
+    /// Reward of the transition.
+    pub reward: f64,
+    /// A terminal state was reached (success or failure): do not bootstrap.
+    pub terminated: bool,
+    /// The step cap was reached: bootstrap from `obs`.
+    pub truncated: bool,
+    /// Events and outcome.
+    pub info: Info,
+}
+
+/// Errors of the environment API.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum EnvError {
+    /// The scenario is inconsistent.
+    #[error("invalid scenario: {}", .0.join("; "))]
+    Scenario(Vec<String>),
+    /// The situation does not fit the scenario.
+    #[error("invalid situation: {}", .0.iter().map(|(f, m)| format!("{f}: {m}")).collect::<Vec<_>>().join("; "))]
+    Situation(Vec<(String, String)>),
+    /// The action vector has the wrong length.
+    #[error("action has {got} values, the scenario needs {expected}")]
+    ActionLength {
+        /// Expected length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+}
+
+/// One SEAD environment. Deterministic: the same scenario, seed (or situation) and
+/// actions give the same episode, bit for bit. No I/O.
+#[derive(Clone, Debug)]
+pub struct Env {
+    scenario: Scenario,
+    state: State,
+    rng: Rng,
+    /// Shaping potential of the current state (cached for the shaped reward).
+    potential: f64,
+    done: bool,
+}
+
+impl Env {
+    /// A new environment at the nominal start (call `reset` before stepping).
+    pub fn new(scenario: Scenario) -> Result<Env, EnvError> {
+        scenario.validate().map_err(EnvError::Scenario)?;
+        let situation = Situation::nominal(&scenario);
+        let state = initial_state(&situation);
+        let mut env = Env {
+            scenario,
+            state,
+            rng: Rng::seed_from_u64(0),
+            potential: 0.0,
+            done: false,
+        };
+        env.potential = potential(&env.scenario, &env.state);
+        Ok(env)
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Whether the episode has ended (terminated or truncated).
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// Gymnasium `reset`: draws a start by the scenario's randomisation. With a seed the
+    /// generator is re-seeded; without, it continues its stream.
+    pub fn reset(&mut self, seed: Option<u64>) -> (Vec<f32>, Info) {
+        if let Some(s) = seed {
+            self.rng = Rng::seed_from_u64(s);
+        }
+        let situation =
+            sample_situation(&self.scenario, self.scenario.randomisation, &mut self.rng);
+        let info = self.start(&situation);
+        (self.observe(), info)
+    }
+
+    /// Starts an episode from a given situation (the planner's entry point).
+    pub fn reset_to(&mut self, situation: &Situation) -> Result<(Vec<f32>, Info), EnvError> {
+        let problems = situation.problems(&self.scenario);
+        if !problems.is_empty() {
+            return Err(EnvError::Situation(problems));
+        }
+        let info = self.start(situation);
+        Ok((self.observe(), info))
+    }
+
+    /// Resumes from an arbitrary mid-episode `state` (replays, tests of single rules).
+    /// Only the unit counts are checked: unlike a start, a mid-episode state may have
+    /// units inside a SAM's range.
+    pub fn resume(&mut self, state: State) -> Result<Vec<f32>, EnvError> {
+        if state.uavs.len() != self.scenario.uavs.len()
+            || state.sams.len() != self.scenario.sams.len()
+        {
+            return Err(EnvError::Situation(vec![(
+                "state".into(),
+                "unit counts do not match the scenario".into(),
+            )]));
+        }
+        self.state = state;
+        self.potential = potential(&self.scenario, &self.state);
+        self.done = false;
+        Ok(self.observe())
+    }
+
+    fn start(&mut self, situation: &Situation) -> Info {
+        self.state = initial_state(situation);
+        // Jamming at t = 0, so that the first observation already says it; its events
+        // carry step 0.
+        let mut events = Vec::new();
+        update_jamming(&self.scenario, &mut self.state, &mut events);
+        self.potential = potential(&self.scenario, &self.state);
+        self.done = false;
+        Info {
+            step: 0,
+            events,
+            outcome: None,
+        }
+    }
+
+    /// The observation of the current state.
+    pub fn observe(&self) -> Vec<f32> {
+        let mut out = vec![0.0; self.scenario.obs_dim()];
+        self.observe_into(&mut out);
+        out
+    }
+
+    /// Writes the observation of the current state into `out` (length `obs_dim`).
+    pub fn observe_into(&self, out: &mut [f32]) {
+        self.scenario
+            .observation
+            .write(&self.scenario, &self.state, out);
+    }
+
+    /// Gymnasium `step`. Stepping an ended episode is a no-op that repeats the end.
+    pub fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
+        let expected = self.scenario.act_dim();
+        if action.len() != expected {
+            return Err(EnvError::ActionLength {
+                expected,
+                got: action.len(),
+            });
+        }
+        if self.done {
+            return Ok(StepResult {
+                obs: self.observe(),
+                reward: 0.0,
+                terminated: true,
+                truncated: false,
+                info: Info {
+                    step: self.state.step,
+                    ..Info::default()
+                },
+            });
+        }
+        let sc = &self.scenario;
+        let st = &mut self.state;
+        st.step += 1;
+        let time_s = st.step as f64 * sc.dt_s;
+        let mut events = Vec::new();
+        let ev = |kind| Event {
+            step: 0,
+            time_s: 0.0,
+            kind,
+        };
+
+        // 1. Kinematics, eq. 12: x' = v cos φ, y' = v sin φ over dt.
+        let l = sc.map_size_km;
+        for (i, (u, spec)) in st.uavs.iter_mut().zip(&sc.uavs).enumerate() {
+            if !u.alive {
+                continue;
+            }
+            let cmd = map_action(
+                action[2 * i],
+                action[2 * i + 1],
+                spec.max_speed_mps,
+                sc.min_speed_frac,
+            );
+            u.pos += cmd.direction() * (cmd.speed_mps * sc.dt_s / 1000.0);
+            u.last_command = cmd;
+            if u.pos.x < 0.0 || u.pos.x > l || u.pos.y < 0.0 || u.pos.y > l {
+                u.alive = false;
+                u.left_map = true;
+                events.push(ev(EventKind::LeftMap { uav: i }));
+            }
+        }
+
+        // 2. Jamming.
+        update_jamming(sc, st, &mut events);
+
+        // 3. SAM fire.
+        let mut shot_down = None;
+        for (j, (s, spec)) in st.sams.iter_mut().zip(&sc.sams).enumerate() {
+            if !s.alive {
+                continue;
+            }
+            if s.cooldown > 0 {
+                s.cooldown -= 1;
+                if s.cooldown == 0 {
+                    events.push(ev(EventKind::SamReady { sam: j }));
+                }
+                continue;
+            }
+            let range = s.current_range(spec);
+            let mut best: Option<(usize, f64)> = None;
+            for (i, u) in st.uavs.iter().enumerate() {
+                if !u.alive {
+                    continue;
+                }
+                let d = (u.pos - s.pos).norm();
+                // Strict `<` keeps the lowest index on ties.
+                if d <= range && best.is_none_or(|(_, bd)| d < bd) {
+                    best = Some((i, d));
+                }
+            }
+            if let Some((i, _)) = best {
+                st.uavs[i].alive = false;
+                s.cooldown = sc.reengage_steps;
+                events.push(ev(EventKind::SamEngaged { sam: j, uav: i }));
+                events.push(ev(EventKind::UavDestroyed { uav: i, by_sam: j }));
+                if !sc.uavs[i].role.expendable() && shot_down.is_none() {
+                    shot_down = Some(Failure::ShotDown { uav: i, by_sam: j });
+                }
+            }
+        }
+
+        // 4. Fighter fire.
+        for (i, (u, spec)) in st.uavs.iter().zip(&sc.uavs).enumerate() {
+            if !u.alive || spec.role != UavRole::Fighter {
+                continue;
+            }
+            for (j, s) in st.sams.iter_mut().enumerate() {
+                if s.alive && (u.pos - s.pos).norm() <= spec.range_km {
+                    s.alive = false;
+                    s.jammed = false;
+                    events.push(ev(EventKind::SamDestroyed { sam: j, by_uav: i }));
+                }
+            }
+        }
+
+        // 5. Outcome: failure beats success within one step.
+        let left = st.uavs.iter().position(|u| u.left_map);
+        let outcome = if let Some(uav) = left {
+            Some(Outcome::Failure {
+                failure: Failure::LeftMap { uav },
+            })
+        } else if let Some(failure) = shot_down {
+            Some(Outcome::Failure { failure })
+        } else if st.sams.iter().all(|s| !s.alive) {
+            Some(Outcome::Success)
+        } else if st.step >= sc.max_steps {
+            Some(Outcome::Truncated)
+        } else {
+            None
+        };
+        let terminated = matches!(outcome, Some(Outcome::Success | Outcome::Failure { .. }));
+        let truncated = matches!(outcome, Some(Outcome::Truncated));
+        for e in &mut events {
+            e.step = st.step;
+            e.time_s = time_s;
+        }
+
+        let new_potential = if terminated { 0.0 } else { potential(sc, st) };
+        let reward = step_reward(sc, st, outcome.as_ref(), self.potential, new_potential);
+        self.potential = new_potential;
+        self.done = terminated || truncated;
+        Ok(StepResult {
+            obs: self.observe(),
+            reward,
+            terminated,
+            truncated,
+            info: Info {
+                step: self.state.step,
+                events,
+                outcome,
+            },
+        })
+    }
+}
+
+fn initial_state(situation: &Situation) -> State {
+    State {
+        step: 0,
+        uavs: situation
+            .uavs
+            .iter()
+            .map(|p| UavState {
+                pos: Vector2::new(p[0], p[1]),
+                alive: true,
+                left_map: false,
+                last_command: Command {
+                    heading_rad: 0.0,
+                    speed_mps: 0.0,
+                },
+            })
+            .collect(),
+        sams: situation
+            .sams
+            .iter()
+            .map(|p| SamState {
+                pos: Vector2::new(p[0], p[1]),
+                alive: true,
+                jammed: false,
+                cooldown: 0,
+            })
+            .collect(),
+    }
+}
+
+fn update_jamming(sc: &Scenario, st: &mut State, events: &mut Vec<Event>) {
+    for (j, s) in st.sams.iter_mut().enumerate() {
+        if !s.alive {
+            continue;
+        }
+        let jammed = st.uavs.iter().zip(&sc.uavs).any(|(u, spec)| {
+            spec.role == UavRole::Jammer && u.alive && (u.pos - s.pos).norm() <= spec.range_km
+        });
+        if jammed != s.jammed {
+            let kind = if jammed {
+                EventKind::JammingOn { sam: j }
+            } else {
+                EventKind::JammingOff { sam: j }
+            };
+            events.push(Event {
+                step: 0,
+                time_s: 0.0,
+                kind,
+            });
+        }
+        s.jammed = jammed;
+    }
+}

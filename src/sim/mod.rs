@@ -1,0 +1,56 @@
+//! The 2-D SEAD simulator of the paper (§4.1–4.2, §5.1, §5.3) with the semantics of
+//! `sead-model.md`. It does no I/O and knows nothing of HTTP or ONNX: a scenario is a
+//! value, an environment is a deterministic state machine over it.
+//!
+//! # Layout
+//! * [`scenario`] — scenarios as data, the two built-in ones.
+//! * [`action`] — the single mapping from policy outputs to flight commands.
+//! * [`engine`] — state, engagement rules, `reset` / `step`.
+//! * [`observation`] — the `paper` and `markov` observation layouts.
+//! * [`reward`] — the `paper` and `shaped` rewards.
+//! * [`randomise`] — `local` and `wide` start randomisation.
+//! * [`tactic`] — scripted expert tactics (baseline and test oracle).
+//! * [`vec_env`] — many environments stepped together, with auto-reset.
+
+pub mod action;
+pub mod engine;
+pub mod observation;
+pub mod randomise;
+pub mod reward;
+pub mod scenario;
+pub mod tactic;
+pub mod vec_env;
+
+pub use action::{map_action, Command};
+pub use engine::{
+    Env, EnvError, Event, EventKind, Failure, Info, Outcome, Situation, State, StepResult,
+};
+pub use observation::ObsLayout;
+pub use reward::RewardKind;
+pub use scenario::{Randomisation, Scenario, UavRole};
+pub use vec_env::VecEnv;
+
+/// Runs one episode from `situation` with a policy given as a closure from the
+/// environment to an action, returning every step's result (the last one ends the
+/// episode). Used by `simulate`, evaluation and the planner.
+pub fn rollout<F>(
+    env: &mut Env,
+    situation: &Situation,
+    mut policy: F,
+) -> Result<Vec<StepResult>, EnvError>
+where
+    F: FnMut(&Env, &[f32]) -> Vec<f32>,
+{
+    let (mut obs, _) = env.reset_to(situation)?;
+    let mut steps = Vec::new();
+    loop {
+        let action = policy(env, &obs);
+        let r = env.step(&action)?;
+        obs = r.obs.clone();
+        let done = r.terminated || r.truncated;
+        steps.push(r);
+        if done {
+            return Ok(steps);
+        }
+    }
+}

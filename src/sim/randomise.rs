@@ -1,0 +1,94 @@
+//! Domain randomisation of initial situations (paper eq. 14, Fig. 12), driven by the
+//! environment's seeded generator.
+//!
+//! A drawn situation is kept only if it is a fair start: valid for the scenario, every
+//! UAV at least `start_margin_km` outside every SAM's unjammed range and at least
+//! `edge_margin_km` inside the map, and winnable in principle (every UAV's engagement
+//! ring around every SAM has a point on the map). Otherwise it is drawn again.
+
+use nalgebra::Vector2;
+
+use super::engine::Situation;
+use super::reward::engagement_ring;
+use super::scenario::{Randomisation, Scenario};
+use crate::rng::Rng;
+
+/// Draws from `randomisation` until a fair start is found (falls back to the nominal
+/// start after 10 000 rejected draws, which no built-in scenario comes near).
+pub fn sample_situation(
+    scenario: &Scenario,
+    randomisation: Randomisation,
+    rng: &mut Rng,
+) -> Situation {
+    let nominal = Situation::nominal(scenario);
+    let l = scenario.map_size_km;
+    let e = scenario.edge_margin_km;
+    for _ in 0..10_000 {
+        let candidate = match randomisation {
+            Randomisation::None => return nominal,
+            Randomisation::Local { radius_km: r } => {
+                let jitter = |p: &[f64; 2], rng: &mut Rng| {
+                    [p[0] + rng.range(-r, r), p[1] + rng.range(-r, r)]
+                };
+                Situation {
+                    uavs: nominal.uavs.iter().map(|p| jitter(p, rng)).collect(),
+                    sams: nominal.sams.iter().map(|p| jitter(p, rng)).collect(),
+                }
+            }
+            Randomisation::Wide => {
+                let anywhere = |rng: &mut Rng| [rng.range(e, l - e), rng.range(e, l - e)];
+                Situation {
+                    sams: (0..scenario.sams.len()).map(|_| anywhere(rng)).collect(),
+                    uavs: (0..scenario.uavs.len()).map(|_| anywhere(rng)).collect(),
+                }
+            }
+        };
+        if is_fair_start(scenario, &candidate) {
+            return candidate;
+        }
+    }
+    nominal
+}
+
+/// Whether a situation is a fair randomised start (see the module docs).
+pub fn is_fair_start(scenario: &Scenario, s: &Situation) -> bool {
+    if !s.problems(scenario).is_empty() {
+        return false;
+    }
+    let l = scenario.map_size_km;
+    let e = scenario.edge_margin_km;
+    let inside = |p: &[f64; 2], m: f64| p[0] >= m && p[0] <= l - m && p[1] >= m && p[1] <= l - m;
+    for p in &s.uavs {
+        if !inside(p, e) {
+            return false;
+        }
+        for (q, spec) in s.sams.iter().zip(&scenario.sams) {
+            let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+            if d < spec.range_km + scenario.start_margin_km {
+                return false;
+            }
+        }
+    }
+    // Winnable in principle: each ring has a point on the map (toward the centre).
+    let centre = Vector2::new(l / 2.0, l / 2.0);
+    for (j, q) in s.sams.iter().enumerate() {
+        let q = Vector2::new(q[0], q[1]);
+        let toward = centre - q;
+        let dir = if toward.norm() > 1e-9 {
+            toward.normalize()
+        } else {
+            Vector2::new(1.0, 0.0)
+        };
+        for spec in &scenario.uavs {
+            let (lo, hi) = engagement_ring(scenario, spec.role, spec.range_km, j);
+            if hi < lo {
+                return false;
+            }
+            let p = q + dir * ((lo + hi) / 2.0);
+            if !inside(&[p.x, p.y], 0.0) {
+                return false;
+            }
+        }
+    }
+    true
+}

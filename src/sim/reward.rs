@@ -1,0 +1,123 @@
+//! Rewards.
+//!
+//! * `paper` — eq. 13 (fighter–jammer) and eq. 22 (fighter–decoy) as printed, for
+//!   reproduction: +1 on success, −1 on failure, otherwise the printed "continuous
+//!   reward of the relative distance" in map-normalised coordinates
+//!   (eq. 13: x_f + y_f + x_j + y_j − x_s − y_s − 0.1; eq. 22: x_f + y_f − x_d − y_d + 0.8).
+//!   That term is positive in large parts of the map, so loitering there can be worth
+//!   more than finishing; the tests record this rather than hide it.
+//! * `shaped` (default) — +1 on success, −1 on failure, potential-based shaping
+//!   F = γ·Φ(s') − Φ(s) (Ng et al. 1999, Φ = 0 at termination) toward each live UAV's
+//!   engagement ring around the nearest live SAM, and a step cost, so that the
+//!   discounted shaping telescopes to −Φ(s₀) + γᵀΦ(s_T) whatever the path and
+//!   finishing quickly is optimal.
+
+use serde::{Deserialize, Serialize};
+
+use super::engine::{Outcome, State};
+use super::scenario::{Scenario, UavRole};
+
+/// Which reward function the environment pays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardKind {
+    /// Eq. 13 / eq. 22 as printed.
+    Paper,
+    /// Terminal ±1 plus potential-based shaping and a step cost.
+    Shaped,
+}
+
+/// Discount used inside the shaping term; equal to the trainers' γ (paper Table 5) so
+/// that shaping leaves the optimal policy unchanged.
+pub const SHAPING_GAMMA: f64 = 0.995;
+/// Cost paid every step under `shaped`.
+pub const STEP_COST: f64 = 0.001;
+
+fn ring_distance(d: f64, lo: f64, hi: f64) -> f64 {
+    if d > hi {
+        d - hi
+    } else if d < lo {
+        lo - d
+    } else {
+        0.0
+    }
+}
+
+/// The engagement ring [lo, hi] (km from the SAM) that a UAV of `role` works from.
+pub fn engagement_ring(
+    scenario: &Scenario,
+    role: UavRole,
+    uav_range_km: f64,
+    sam: usize,
+) -> (f64, f64) {
+    let spec = &scenario.sams[sam];
+    match role {
+        UavRole::Fighter if scenario.has_jammer() => (spec.jammed_range_km, uav_range_km),
+        UavRole::Fighter => (0.0, uav_range_km),
+        UavRole::Jammer => (spec.jammed_range_km, uav_range_km),
+        UavRole::Decoy => (0.0, spec.range_km),
+    }
+}
+
+/// Shaping potential Φ(s) = −Σ over live UAVs of their distance to their engagement
+/// ring around the nearest live SAM, divided by the map size. Zero once no SAM lives.
+pub fn potential(scenario: &Scenario, state: &State) -> f64 {
+    let l = scenario.map_size_km;
+    let mut phi = 0.0;
+    for (u, spec) in state.uavs.iter().zip(&scenario.uavs) {
+        if !u.alive {
+            continue;
+        }
+        let nearest = state
+            .sams
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.alive)
+            .map(|(j, s)| (j, (u.pos - s.pos).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((j, d)) = nearest {
+            let (lo, hi) = engagement_ring(scenario, spec.role, spec.range_km, j);
+            phi -= ring_distance(d, lo, hi) / l;
+        }
+    }
+    phi
+}
+
+/// The reward of one transition. `phi_old` / `phi_new` are the potentials before and
+/// after (`phi_new` = 0 at termination).
+pub fn step_reward(
+    scenario: &Scenario,
+    state: &State,
+    outcome: Option<&Outcome>,
+    phi_old: f64,
+    phi_new: f64,
+) -> f64 {
+    let terminal = match outcome {
+        Some(Outcome::Success) => Some(1.0),
+        Some(Outcome::Failure { .. }) => Some(-1.0),
+        _ => None,
+    };
+    match scenario.reward {
+        RewardKind::Shaped => {
+            terminal.unwrap_or(0.0) + SHAPING_GAMMA * phi_new - phi_old - STEP_COST
+        }
+        RewardKind::Paper => terminal.unwrap_or_else(|| paper_shaping(scenario, state)),
+    }
+}
+
+/// The printed non-terminal term of eq. 13 (a jammer present) or eq. 22 (otherwise),
+/// on the first fighter, the first partner UAV and the first SAM.
+pub fn paper_shaping(scenario: &Scenario, state: &State) -> f64 {
+    let l = scenario.map_size_km;
+    let find = |role: UavRole| scenario.uavs.iter().position(|u| u.role == role);
+    let p = |i: Option<usize>| i.map(|i| state.uavs[i].pos / l).unwrap_or_default();
+    let f = p(find(UavRole::Fighter));
+    let s = state.sams[0].pos / l;
+    if scenario.has_jammer() {
+        let j = p(find(UavRole::Jammer));
+        f.x + f.y + j.x + j.y - s.x - s.y - 0.1
+    } else {
+        let d = p(find(UavRole::Decoy));
+        f.x + f.y - d.x - d.y + 0.8
+    }
+}

@@ -1,0 +1,138 @@
+//! A vectorised environment: many independent episodes stepped together, with
+//! Gymnasium's auto-reset, for the trainers and for batched evaluation.
+
+use super::engine::{Env, EnvError, Outcome};
+use super::scenario::Scenario;
+use crate::rng::Rng;
+
+/// The end of one episode inside a [`VecEnv`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeEnd {
+    /// Which environment.
+    pub env: usize,
+    /// Undiscounted return.
+    pub ret: f64,
+    /// Steps taken.
+    pub length: u32,
+    /// How it ended.
+    pub outcome: Outcome,
+}
+
+/// The result of stepping every environment once.
+#[derive(Clone, Debug, Default)]
+pub struct VecStep {
+    /// Observations after the step, `n × obs_dim`; for an ended episode, the first
+    /// observation of the next one (auto-reset).
+    pub obs: Vec<f32>,
+    /// Rewards, one per environment.
+    pub rewards: Vec<f32>,
+    /// Terminal transitions (do not bootstrap).
+    pub terminated: Vec<bool>,
+    /// Truncated transitions (bootstrap from `final_obs`).
+    pub truncated: Vec<bool>,
+    /// For each truncated environment, the last observation of the ended episode.
+    pub final_obs: Vec<Option<Vec<f32>>>,
+    /// Episodes that ended on this step.
+    pub ended: Vec<EpisodeEnd>,
+}
+
+/// `n` environments of one scenario.
+#[derive(Clone, Debug)]
+pub struct VecEnv {
+    envs: Vec<Env>,
+    returns: Vec<f64>,
+    obs_dim: usize,
+    act_dim: usize,
+}
+
+impl VecEnv {
+    /// `n` environments of `scenario`.
+    pub fn new(scenario: &Scenario, n: usize) -> Result<VecEnv, EnvError> {
+        let env = Env::new(scenario.clone())?;
+        Ok(VecEnv {
+            envs: vec![env; n],
+            returns: vec![0.0; n],
+            obs_dim: scenario.obs_dim(),
+            act_dim: scenario.act_dim(),
+        })
+    }
+
+    /// Number of environments.
+    pub fn len(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Whether there are no environments.
+    pub fn is_empty(&self) -> bool {
+        self.envs.is_empty()
+    }
+
+    /// Observation length of one environment.
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Action length of one environment.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    /// The environments (e.g. to read their states).
+    pub fn envs(&self) -> &[Env] {
+        &self.envs
+    }
+
+    /// Resets environment `i` with a seed derived from `(seed, i)`; returns all
+    /// observations.
+    pub fn reset(&mut self, seed: u64) -> Vec<f32> {
+        let mut obs = Vec::with_capacity(self.envs.len() * self.obs_dim);
+        for (i, env) in self.envs.iter_mut().enumerate() {
+            let s = Rng::derive(seed, i as u64).next_u64();
+            obs.extend(env.reset(Some(s)).0);
+            self.returns[i] = 0.0;
+        }
+        obs
+    }
+
+    /// Steps every environment; `actions` is `n × act_dim`.
+    pub fn step(&mut self, actions: &[f32]) -> Result<VecStep, EnvError> {
+        if actions.len() != self.envs.len() * self.act_dim {
+            return Err(EnvError::ActionLength {
+                expected: self.envs.len() * self.act_dim,
+                got: actions.len(),
+            });
+        }
+        let n = self.envs.len();
+        let mut out = VecStep {
+            obs: Vec::with_capacity(n * self.obs_dim),
+            rewards: Vec::with_capacity(n),
+            terminated: Vec::with_capacity(n),
+            truncated: Vec::with_capacity(n),
+            final_obs: vec![None; n],
+            ended: Vec::new(),
+        };
+        for (i, env) in self.envs.iter_mut().enumerate() {
+            let r = env.step(&actions[i * self.act_dim..(i + 1) * self.act_dim])?;
+            self.returns[i] += r.reward;
+            out.rewards.push(r.reward as f32);
+            out.terminated.push(r.terminated);
+            out.truncated.push(r.truncated);
+            if let Some(outcome) = r.info.outcome {
+                out.ended.push(EpisodeEnd {
+                    env: i,
+                    ret: self.returns[i],
+                    length: r.info.step,
+                    outcome,
+                });
+                self.returns[i] = 0.0;
+                if r.truncated {
+                    out.final_obs[i] = Some(r.obs);
+                }
+                out.obs.extend(env.reset(None).0);
+            } else {
+                out.obs.extend(r.obs);
+            }
+        }
+        Ok(out)
+    }
+}

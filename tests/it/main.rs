@@ -1,0 +1,4 @@
+//! All integration tests compile into this one binary (one link, not one per file).
+
+mod helpers;
+mod sim;
