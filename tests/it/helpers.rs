@@ -60,3 +60,30 @@ pub fn discounted(steps: &[StepResult], gamma: f64) -> f64 {
         .rev()
         .fold(0.0, |acc, s| s.reward + gamma * acc)
 }
+
+/// The ONNX Runtime library the tests load: `SEAD_ORT_LIB`, else the fetch script's
+/// location in this checkout (the README's test command runs the script first).
+pub fn ort_lib() -> std::path::PathBuf {
+    std::env::var_os("SEAD_ORT_LIB")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(".cache/onnxruntime/libonnxruntime.so")
+        })
+}
+
+/// The process-wide ONNX Runtime environment.
+pub fn ort_env() -> &'static ort::environment::Environment {
+    sead_planner::policy::init_runtime(&ort_lib())
+        .expect("ONNX Runtime (run scripts/fetch-onnxruntime.sh)")
+}
+
+/// The Python with the PyPI `onnx` package: `SEAD_PYTHON`, else the venv that
+/// scripts/setup-python.sh makes.
+pub fn python() -> std::path::PathBuf {
+    std::env::var_os("SEAD_PYTHON")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/venv/bin/python")
+        })
+}

@@ -1,4 +1,5 @@
 //! All integration tests compile into this one binary (one link, not one per file).
 
 mod helpers;
+mod policy;
 mod sim;

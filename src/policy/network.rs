@@ -1,0 +1,262 @@
+//! The actor-critic network every policy is: observation Z-score (eq. 17, with the
+//! statistics frozen into the model) and clipping, tanh hidden layers, a tanh mean head
+//! (the deterministic action in [-1, 1]) and a linear value head. The trunk is either
+//! shared by actor and critic (paper §4.3.3) or separate (the ablation).
+//!
+//! This forward pass is the reference the ONNX export must reproduce; the trainers
+//! add their own backward pass on the same parameters.
+
+use serde::{Deserialize, Serialize};
+
+use crate::rng::Rng;
+
+/// A fully connected layer `y = W x + b`, `W` stored row-major as `[n_out][n_in]`
+/// (the layout of ONNX `Gemm` with `transB = 1`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Dense {
+    /// Inputs.
+    pub n_in: usize,
+    /// Outputs.
+    pub n_out: usize,
+    /// Weights, `n_out × n_in`, row-major.
+    pub w: Vec<f32>,
+    /// Biases, `n_out`.
+    pub b: Vec<f32>,
+}
+
+impl Dense {
+    /// A zero layer.
+    pub fn zeros(n_in: usize, n_out: usize) -> Dense {
+        Dense {
+            n_in,
+            n_out,
+            w: vec![0.0; n_in * n_out],
+            b: vec![0.0; n_out],
+        }
+    }
+
+    /// Orthogonal initialisation with gain `gain` and zero bias (paper §5.1, the
+    /// "layer orthogonal initialisation" of the ablation): rows (or columns) of a
+    /// Gaussian matrix orthonormalised by modified Gram–Schmidt.
+    pub fn orthogonal(n_in: usize, n_out: usize, gain: f32, rng: &mut Rng) -> Dense {
+        // Orthonormalise the shorter side: k vectors of length m, k ≤ m.
+        let (k, m) = if n_out <= n_in {
+            (n_out, n_in)
+        } else {
+            (n_in, n_out)
+        };
+        let mut q: Vec<Vec<f64>> = Vec::with_capacity(k);
+        while q.len() < k {
+            let mut v: Vec<f64> = (0..m).map(|_| rng.normal()).collect();
+            for u in &q {
+                let dot: f64 = v.iter().zip(u).map(|(a, b)| a * b).sum();
+                v.iter_mut().zip(u).for_each(|(a, b)| *a -= dot * b);
+            }
+            let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+            if norm > 1e-6 {
+                v.iter_mut().for_each(|a| *a /= norm);
+                q.push(v);
+            }
+        }
+        let mut d = Dense::zeros(n_in, n_out);
+        for o in 0..n_out {
+            for i in 0..n_in {
+                let x = if n_out <= n_in { q[o][i] } else { q[i][o] };
+                d.w[o * n_in + i] = gain * x as f32;
+            }
+        }
+        d
+    }
+
+    /// Default PyTorch-style uniform initialisation U(±1/√n_in) (used when orthogonal
+    /// initialisation is ablated).
+    pub fn uniform(n_in: usize, n_out: usize, rng: &mut Rng) -> Dense {
+        let bound = 1.0 / (n_in as f64).sqrt();
+        let mut d = Dense::zeros(n_in, n_out);
+        d.w.iter_mut()
+            .for_each(|w| *w = rng.range(-bound, bound) as f32);
+        d.b.iter_mut()
+            .for_each(|b| *b = rng.range(-bound, bound) as f32);
+        d
+    }
+
+    /// `out = W x + b`.
+    pub fn forward(&self, x: &[f32], out: &mut [f32]) {
+        debug_assert_eq!(x.len(), self.n_in);
+        for (o, y) in out.iter_mut().enumerate().take(self.n_out) {
+            let row = &self.w[o * self.n_in..(o + 1) * self.n_in];
+            let mut acc = 0.0f32;
+            for (w, xi) in row.iter().zip(x) {
+                acc += w * xi;
+            }
+            *y = acc + self.b[o];
+        }
+    }
+}
+
+/// Shape of a network: hidden widths and whether actor and critic share them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NetShape {
+    /// Hidden layer widths (the paper: two fully connected layers).
+    pub hidden: Vec<usize>,
+    /// One trunk for actor and critic (paper §4.3.3) or two.
+    pub shared: bool,
+}
+
+impl Default for NetShape {
+    fn default() -> Self {
+        NetShape {
+            hidden: vec![64, 64],
+            shared: true,
+        }
+    }
+}
+
+/// Gaussian-policy actor-critic: the parameters of one policy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ActorCritic {
+    /// Observation length.
+    pub obs_dim: usize,
+    /// Action length.
+    pub act_dim: usize,
+    /// Z-score mean per feature (eq. 17), frozen at export.
+    pub obs_mean: Vec<f32>,
+    /// Z-score standard deviation per feature (never below a small floor).
+    pub obs_std: Vec<f32>,
+    /// Normalised observations are clipped to ±this.
+    pub obs_clip: f32,
+    /// Actor trunk (or the shared trunk).
+    pub actor: Vec<Dense>,
+    /// Critic trunk; `None` when the trunk is shared.
+    pub critic: Option<Vec<Dense>>,
+    /// Mean head; its tanh output is the deterministic action.
+    pub mu_head: Dense,
+    /// Value head (in normalised value units when value normalisation is on).
+    pub v_head: Dense,
+    /// State-independent log standard deviation of the Gaussian policy.
+    pub log_std: Vec<f32>,
+    /// Value de-normalisation: value = head · scale + offset.
+    pub value_scale: f32,
+    /// See `value_scale`.
+    pub value_offset: f32,
+}
+
+/// The output of a forward pass over a batch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PolicyOutput {
+    /// Deterministic actions, `n × act_dim`, in [-1, 1].
+    pub action: Vec<f32>,
+    /// State values, `n`.
+    pub value: Vec<f32>,
+}
+
+impl ActorCritic {
+    /// A freshly initialised network. `orthogonal` selects orthogonal initialisation
+    /// (gains √2 hidden, 0.01 policy head, 1 value head, as in the PPO literature).
+    pub fn new(
+        obs_dim: usize,
+        act_dim: usize,
+        shape: &NetShape,
+        orthogonal: bool,
+        rng: &mut Rng,
+    ) -> ActorCritic {
+        let mut make = |n_in: usize, n_out: usize, gain: f32| {
+            if orthogonal {
+                Dense::orthogonal(n_in, n_out, gain, rng)
+            } else {
+                Dense::uniform(n_in, n_out, rng)
+            }
+        };
+        let trunk = |make: &mut dyn FnMut(usize, usize, f32) -> Dense| {
+            let mut layers = Vec::new();
+            let mut n = obs_dim;
+            for &h in &shape.hidden {
+                layers.push(make(n, h, std::f32::consts::SQRT_2));
+                n = h;
+            }
+            layers
+        };
+        let actor = trunk(&mut make);
+        let critic = if shape.shared {
+            None
+        } else {
+            Some(trunk(&mut make))
+        };
+        let last = shape.hidden.last().copied().unwrap_or(obs_dim);
+        let mu_head = make(last, act_dim, 0.01);
+        let v_head = make(last, 1, 1.0);
+        ActorCritic {
+            obs_dim,
+            act_dim,
+            obs_mean: vec![0.0; obs_dim],
+            obs_std: vec![1.0; obs_dim],
+            obs_clip: 10.0,
+            actor,
+            critic,
+            mu_head,
+            v_head,
+            log_std: vec![-0.5; act_dim],
+            value_scale: 1.0,
+            value_offset: 0.0,
+        }
+    }
+
+    /// Hidden widths and sharing of this network.
+    pub fn shape(&self) -> NetShape {
+        NetShape {
+            hidden: self.actor.iter().map(|d| d.n_out).collect(),
+            shared: self.critic.is_none(),
+        }
+    }
+
+    /// Z-score and clip one observation.
+    pub fn normalise(&self, obs: &[f32], out: &mut [f32]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            let z = (obs[i] - self.obs_mean[i]) / self.obs_std[i];
+            *o = z.clamp(-self.obs_clip, self.obs_clip);
+        }
+    }
+
+    fn trunk(layers: &[Dense], x: &[f32]) -> Vec<f32> {
+        let mut h = x.to_vec();
+        for l in layers {
+            let mut y = vec![0.0; l.n_out];
+            l.forward(&h, &mut y);
+            y.iter_mut().for_each(|v| *v = v.tanh());
+            h = y;
+        }
+        h
+    }
+
+    /// Deterministic action and value for one observation.
+    pub fn forward_one(&self, obs: &[f32]) -> (Vec<f32>, f32) {
+        let mut z = vec![0.0; self.obs_dim];
+        self.normalise(obs, &mut z);
+        let ha = Self::trunk(&self.actor, &z);
+        let mut mu = vec![0.0; self.act_dim];
+        self.mu_head.forward(&ha, &mut mu);
+        mu.iter_mut().for_each(|v| *v = v.tanh());
+        let hc = match &self.critic {
+            Some(c) => Self::trunk(c, &z),
+            None => ha,
+        };
+        let mut v = [0.0f32];
+        self.v_head.forward(&hc, &mut v);
+        (mu, v[0] * self.value_scale + self.value_offset)
+    }
+
+    /// Deterministic actions and values for `obs.len() / obs_dim` observations.
+    pub fn forward(&self, obs: &[f32]) -> PolicyOutput {
+        let n = obs.len() / self.obs_dim;
+        let mut out = PolicyOutput {
+            action: Vec::with_capacity(n * self.act_dim),
+            value: Vec::with_capacity(n),
+        };
+        for row in obs.chunks_exact(self.obs_dim) {
+            let (a, v) = self.forward_one(row);
+            out.action.extend(a);
+            out.value.push(v);
+        }
+        out
+    }
+}
