@@ -1,1 +1,67 @@
-fn main() {}
+//! Criterion benchmarks of the simulator (single and vectorised env steps) and of policy
+//! inference per step (ONNX Runtime through ort at batch 1 and 256, and the Rust
+//! reference forward pass). Numbers go to docs/benchmarks.md.
+//!
+//! Run: `scripts/fetch-onnxruntime.sh && cargo bench --bench sim`.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use sead_planner::policy::contract::PolicyMeta;
+use sead_planner::policy::export::to_onnx;
+use sead_planner::policy::network::{ActorCritic, NetShape};
+use sead_planner::policy::{init_runtime, OnnxPolicy};
+use sead_planner::rng::Rng;
+use sead_planner::sim::{Env, Scenario, VecEnv};
+
+fn env_steps(c: &mut Criterion) {
+    let mut g = c.benchmark_group("env");
+    for sc in [Scenario::fighter_jammer(), Scenario::fighter_decoy()] {
+        let mut env = Env::new(sc.clone()).unwrap();
+        env.reset(Some(1));
+        // A slow orbit: never terminates, exercises every rule each step.
+        let action = vec![0.3f32, -1.0, -0.7, -1.0];
+        g.throughput(Throughput::Elements(1));
+        g.bench_function(format!("step/{}", sc.name), |b| {
+            b.iter(|| {
+                let r = env.step(black_box(&action)).unwrap();
+                if r.terminated || r.truncated {
+                    env.reset(None);
+                }
+                r.reward
+            })
+        });
+        let n = 64;
+        let mut venv = VecEnv::new(&sc, n).unwrap();
+        venv.reset(1);
+        let actions: Vec<f32> = (0..n).flat_map(|_| action.clone()).collect();
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(format!("vec_step_64/{}", sc.name), |b| {
+            b.iter(|| venv.step(black_box(&actions)).unwrap().rewards.len())
+        });
+    }
+    g.finish();
+}
+
+fn inference(c: &mut Criterion) {
+    let sc = Scenario::fighter_jammer();
+    let net = ActorCritic::new(sc.obs_dim(), sc.act_dim(), &NetShape::default(), true, &mut Rng::seed_from_u64(3));
+    let bytes = to_onnx(&net, &PolicyMeta::for_scenario(&sc, "bench", "fixture"));
+    let lib = std::env::var_os("SEAD_ORT_LIB")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/onnxruntime/libonnxruntime.so"));
+    let env = init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh");
+    let policy = OnnxPolicy::from_bytes(env, &bytes, "bench", 1).unwrap();
+    let mut rng = Rng::seed_from_u64(9);
+    let mut g = c.benchmark_group("inference");
+    for n in [1usize, 256] {
+        let obs: Vec<f32> = (0..n * sc.obs_dim()).map(|_| rng.range(-1.0, 1.0) as f32).collect();
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(format!("ort/batch_{n}"), |b| b.iter(|| policy.infer(black_box(&obs)).unwrap().1[0]));
+        g.bench_function(format!("rust_forward/batch_{n}"), |b| b.iter(|| net.forward(black_box(&obs)).value[0]));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, env_steps, inference);
+criterion_main!(benches);

@@ -12,9 +12,16 @@
 //!   randomisation, scripted tactics, vectorised environments. No I/O.
 //! * [`policy`] — the policy contract: the actor-critic network, its ONNX export and
 //!   the ONNX Runtime loader that checks a model before serving it.
+//! * [`eval`] — the evaluation protocol: held-out sets, success rates, breakdowns.
+//! * [`train`] — (feature `train`) PPO, A2C and TRPO trainers.
+//! * [`planner`] — rolls a controller forward from a situation into a plan.
 //! * [`cli`] — the command-line interface behind the binary.
 
 pub mod cli;
+pub mod eval;
+pub mod planner;
 pub mod policy;
 pub mod rng;
 pub mod sim;
+#[cfg(feature = "train")]
+pub mod train;

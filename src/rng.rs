@@ -6,7 +6,7 @@
 //! bit for bit") is part of the product's contract.
 
 /// xoshiro256++ (Blackman & Vigna), 256 bits of state, period 2^256 − 1.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Rng {
     s: [u64; 4],
 }

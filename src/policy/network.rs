@@ -10,6 +10,25 @@ use serde::{Deserialize, Serialize};
 
 use crate::rng::Rng;
 
+/// Dot product with eight independent partial sums, so that the compiler can keep them
+/// in SIMD lanes (a single running sum is a serial dependency chain).
+#[inline]
+pub fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
 /// A fully connected layer `y = W x + b`, `W` stored row-major as `[n_out][n_in]`
 /// (the layout of ONNX `Gemm` with `transB = 1`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -84,12 +103,7 @@ impl Dense {
     pub fn forward(&self, x: &[f32], out: &mut [f32]) {
         debug_assert_eq!(x.len(), self.n_in);
         for (o, y) in out.iter_mut().enumerate().take(self.n_out) {
-            let row = &self.w[o * self.n_in..(o + 1) * self.n_in];
-            let mut acc = 0.0f32;
-            for (w, xi) in row.iter().zip(x) {
-                acc += w * xi;
-            }
-            *y = acc + self.b[o];
+            *y = dot(&self.w[o * self.n_in..(o + 1) * self.n_in], x) + self.b[o];
         }
     }
 }
@@ -201,6 +215,52 @@ impl ActorCritic {
         }
     }
 
+    /// Every trainable parameter slice, in a fixed order: actor trunk (w, b per layer),
+    /// critic trunk, mean head, value head, log-std.
+    pub fn param_slices(&self) -> Vec<&[f32]> {
+        let mut v: Vec<&[f32]> = Vec::new();
+        let layers = self.actor.iter().chain(self.critic.iter().flatten());
+        for l in layers.chain([&self.mu_head, &self.v_head]) {
+            v.push(&l.w);
+            v.push(&l.b);
+        }
+        v.push(&self.log_std);
+        v
+    }
+
+    /// Mutable form of [`ActorCritic::param_slices`], same order.
+    pub fn param_slices_mut(&mut self) -> Vec<&mut [f32]> {
+        let mut v: Vec<&mut [f32]> = Vec::new();
+        let layers = self.actor.iter_mut().chain(self.critic.iter_mut().flatten());
+        for l in layers.chain([&mut self.mu_head, &mut self.v_head]) {
+            v.push(&mut l.w);
+            v.push(&mut l.b);
+        }
+        v.push(&mut self.log_std);
+        v
+    }
+
+    /// The policy's parameters only (actor trunk, mean head, log-std), for TRPO; with a
+    /// shared trunk the trunk counts as policy.
+    pub fn policy_slices_mut(&mut self) -> Vec<&mut [f32]> {
+        let mut v: Vec<&mut [f32]> = Vec::new();
+        for l in self.actor.iter_mut().chain([&mut self.mu_head]) {
+            v.push(&mut l.w);
+            v.push(&mut l.b);
+        }
+        v.push(&mut self.log_std);
+        v
+    }
+
+    /// A network of the same shape with every parameter zero (a gradient buffer).
+    pub fn zeros_like(&self) -> ActorCritic {
+        let mut z = self.clone();
+        for p in z.param_slices_mut() {
+            p.fill(0.0);
+        }
+        z
+    }
+
     /// Hidden widths and sharing of this network.
     pub fn shape(&self) -> NetShape {
         NetShape {
@@ -218,12 +278,13 @@ impl ActorCritic {
     }
 
     fn trunk(layers: &[Dense], x: &[f32]) -> Vec<f32> {
-        let mut h = x.to_vec();
+        let width = layers.iter().map(|l| l.n_out).max().unwrap_or(0).max(x.len());
+        let (mut h, mut y) = (Vec::with_capacity(width), vec![0.0; width]);
+        h.extend_from_slice(x);
         for l in layers {
-            let mut y = vec![0.0; l.n_out];
-            l.forward(&h, &mut y);
-            y.iter_mut().for_each(|v| *v = v.tanh());
-            h = y;
+            l.forward(&h, &mut y[..l.n_out]);
+            h.clear();
+            h.extend(y[..l.n_out].iter().map(|v| v.tanh()));
         }
         h
     }

@@ -320,7 +320,7 @@ pub enum EnvError {
 
 /// One SEAD environment. Deterministic: the same scenario, seed (or situation) and
 /// actions give the same episode, bit for bit. No I/O.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Env {
     scenario: Scenario,
     state: State,

@@ -37,7 +37,7 @@ pub struct VecStep {
 }
 
 /// `n` environments of one scenario.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct VecEnv {
     envs: Vec<Env>,
     returns: Vec<f64>,
@@ -48,12 +48,26 @@ pub struct VecEnv {
 impl VecEnv {
     /// `n` environments of `scenario`.
     pub fn new(scenario: &Scenario, n: usize) -> Result<VecEnv, EnvError> {
-        let env = Env::new(scenario.clone())?;
+        VecEnv::from_scenarios(&vec![scenario.clone(); n])
+    }
+
+    /// One environment per scenario (e.g. half `local`, half `wide` randomisation);
+    /// all must share observation and action sizes.
+    pub fn from_scenarios(scenarios: &[Scenario]) -> Result<VecEnv, EnvError> {
+        let first = scenarios.first().ok_or_else(|| EnvError::Scenario(vec!["no environments".into()]))?;
+        let (obs_dim, act_dim) = (first.obs_dim(), first.act_dim());
+        let mut envs = Vec::with_capacity(scenarios.len());
+        for sc in scenarios {
+            if sc.obs_dim() != obs_dim || sc.act_dim() != act_dim {
+                return Err(EnvError::Scenario(vec!["environments differ in observation or action size".into()]));
+            }
+            envs.push(Env::new(sc.clone())?);
+        }
         Ok(VecEnv {
-            envs: vec![env; n],
-            returns: vec![0.0; n],
-            obs_dim: scenario.obs_dim(),
-            act_dim: scenario.act_dim(),
+            returns: vec![0.0; envs.len()],
+            envs,
+            obs_dim,
+            act_dim,
         })
     }
 

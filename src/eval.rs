@@ -1,0 +1,173 @@
+//! The evaluation protocol of `sead-model.md`: a policy's success rate with
+//! deterministic actions on fixed held-out sets of initial situations (≥ 1000 `local`
+//! and ≥ 1000 `wide` per scenario, drawn from a seed no trainer uses), plus the nominal
+//! start and the paper's Fig. 13 case, with the failure breakdown and the mean steps to
+//! success.
+
+use serde::{Deserialize, Serialize};
+
+use crate::planner::{plan, Controller, PlanError};
+use crate::rng::Rng;
+use crate::sim::{randomise::sample_situation, Outcome, Randomisation, Scenario, Situation};
+
+/// Seed of the held-out sets. Trainers draw their starts from streams derived from the
+/// run seed through [`Rng::derive`], never from this one.
+pub const HELD_OUT_SEED: u64 = 0x5EAD_E7A1_0000_0001;
+/// Seed of the small sets used for progress reports during training (not held out).
+pub const TRAINING_EVAL_SEED: u64 = 0x5EAD_7A1E_0000_0002;
+
+/// The paper's Fig. 13 start (fighter (20, 20), partner (85, 95), SAM (55, 60)); for
+/// the fighter–jammer scenario the jammer takes the decoy's place.
+pub fn fig13(scenario: &Scenario) -> Situation {
+    Situation {
+        uavs: vec![[20.0, 20.0], [85.0, 95.0]],
+        sams: vec![[55.0, 60.0]],
+    }
+    .fitted(scenario)
+}
+
+impl Situation {
+    fn fitted(mut self, scenario: &Scenario) -> Situation {
+        self.uavs.truncate(scenario.uavs.len());
+        self.sams.truncate(scenario.sams.len());
+        self
+    }
+}
+
+/// A named set of situations.
+#[derive(Clone, Debug)]
+pub struct EvalSet {
+    /// `local`, `wide`, `nominal` or `fig13`.
+    pub name: String,
+    /// The situations.
+    pub situations: Vec<Situation>,
+}
+
+/// The standard sets: `n` local, `n` wide, nominal, Fig. 13, drawn from `seed`.
+pub fn eval_sets(scenario: &Scenario, n: usize, seed: u64) -> Vec<EvalSet> {
+    let draw = |rnd: Randomisation, stream: u64| {
+        let mut rng = Rng::derive(seed, stream);
+        (0..n).map(|_| sample_situation(scenario, rnd, &mut rng)).collect()
+    };
+    vec![
+        EvalSet {
+            name: "local".into(),
+            situations: draw(Randomisation::Local { radius_km: 10.0 }, 1),
+        },
+        EvalSet {
+            name: "wide".into(),
+            situations: draw(Randomisation::Wide, 2),
+        },
+        EvalSet {
+            name: "nominal".into(),
+            situations: vec![Situation::nominal(scenario)],
+        },
+        EvalSet {
+            name: "fig13".into(),
+            situations: vec![fig13(scenario)],
+        },
+    ]
+}
+
+/// Results on one set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SetReport {
+    /// Set name.
+    pub name: String,
+    /// Episodes.
+    pub episodes: usize,
+    /// Successes.
+    pub success: usize,
+    /// Success rate in [0, 1].
+    pub success_rate: f64,
+    /// Failures by a fighter or jammer shot down.
+    pub shot_down: usize,
+    /// Failures by leaving the map.
+    pub left_map: usize,
+    /// Episodes truncated at the step cap.
+    pub truncated: usize,
+    /// Mean steps of the successful episodes.
+    pub mean_steps_to_success: Option<f64>,
+}
+
+/// A full evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalReport {
+    /// Scenario.
+    pub scenario: String,
+    /// What was evaluated.
+    pub policy: String,
+    /// Seed of the sets.
+    pub seed: u64,
+    /// One entry per set.
+    pub sets: Vec<SetReport>,
+}
+
+impl EvalReport {
+    /// The report of set `name`.
+    pub fn set(&self, name: &str) -> Option<&SetReport> {
+        self.sets.iter().find(|s| s.name == name)
+    }
+
+    /// A readable table.
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "{} on {} (seed {:#x})\n{:<8} {:>8} {:>9} {:>9} {:>8} {:>9} {:>10}\n",
+            self.policy, self.scenario, self.seed, "set", "episodes", "success", "shot_down", "left_map", "truncated", "mean_steps"
+        );
+        for r in &self.sets {
+            s += &format!(
+                "{:<8} {:>8} {:>8.2}% {:>9} {:>8} {:>9} {:>10}\n",
+                r.name,
+                r.episodes,
+                100.0 * r.success_rate,
+                r.shot_down,
+                r.left_map,
+                r.truncated,
+                r.mean_steps_to_success.map(|m| format!("{m:.1}")).unwrap_or_else(|| "-".into())
+            );
+        }
+        s
+    }
+}
+
+/// Evaluates `controller` (deterministic) on `sets`.
+pub fn evaluate(scenario: &Scenario, controller: &dyn Controller, sets: &[EvalSet], label: &str, seed: u64) -> Result<EvalReport, PlanError> {
+    let mut reports = Vec::new();
+    for set in sets {
+        let mut r = SetReport {
+            name: set.name.clone(),
+            episodes: set.situations.len(),
+            success: 0,
+            success_rate: 0.0,
+            shot_down: 0,
+            left_map: 0,
+            truncated: 0,
+            mean_steps_to_success: None,
+        };
+        let mut steps = 0u64;
+        for s in &set.situations {
+            let p = plan(scenario, s, controller)?;
+            match p.outcome {
+                Outcome::Success => {
+                    r.success += 1;
+                    steps += p.steps as u64;
+                }
+                Outcome::Truncated => r.truncated += 1,
+                Outcome::Failure { .. } if p.outcome.label() == "left_map" => r.left_map += 1,
+                Outcome::Failure { .. } => r.shot_down += 1,
+            }
+        }
+        r.success_rate = r.success as f64 / r.episodes.max(1) as f64;
+        if r.success > 0 {
+            r.mean_steps_to_success = Some(steps as f64 / r.success as f64);
+        }
+        reports.push(r);
+    }
+    Ok(EvalReport {
+        scenario: scenario.name.clone(),
+        policy: label.to_string(),
+        seed,
+        sets: reports,
+    })
+}

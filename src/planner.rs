@@ -1,0 +1,139 @@
+//! Planning: roll the simulator forward from an initial situation with a controller
+//! (an ONNX policy, a Rust network, or the scripted tactic) and record the decision
+//! sequence, the trajectory and the events. No I/O and no HTTP: the CLI and the
+//! service both call [`plan`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::policy::{ActorCritic, OnnxPolicy, RuntimeError};
+use crate::sim::{tactic::scripted_action, Env, EnvError, Event, Outcome, Scenario, Situation};
+
+/// Something that picks actions: the seam between the simulator and a policy.
+pub trait Controller {
+    /// The action for the current state (`obs` is its observation).
+    fn act(&self, env: &Env, obs: &[f32]) -> Result<Vec<f32>, PlanError>;
+}
+
+/// The scripted expert tactic.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Scripted;
+
+impl Controller for Scripted {
+    fn act(&self, env: &Env, _obs: &[f32]) -> Result<Vec<f32>, PlanError> {
+        Ok(scripted_action(env.scenario(), env.state()))
+    }
+}
+
+impl Controller for ActorCritic {
+    fn act(&self, _env: &Env, obs: &[f32]) -> Result<Vec<f32>, PlanError> {
+        Ok(self.forward_one(obs).0)
+    }
+}
+
+impl Controller for OnnxPolicy {
+    fn act(&self, _env: &Env, obs: &[f32]) -> Result<Vec<f32>, PlanError> {
+        Ok(self.infer(obs)?.0)
+    }
+}
+
+/// Errors of planning.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// The scenario or situation is invalid.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// The policy failed to run.
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+}
+
+/// One UAV's command for one step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UnitCommand {
+    /// UAV index in the scenario.
+    pub uav: usize,
+    /// Compass heading, degrees clockwise from north, [0, 360).
+    pub heading_compass_deg: f64,
+    /// Math heading, radians counter-clockwise from east, (−π, π].
+    pub heading_math_rad: f64,
+    /// Commanded ground speed, m/s.
+    pub speed_mps: f64,
+}
+
+/// The commands of one decision step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Decision {
+    /// Step number, from 1.
+    pub step: u32,
+    /// Mission time at the start of the step, s.
+    pub t_start_s: f64,
+    /// Commands of the UAVs alive at the start of the step.
+    pub commands: Vec<UnitCommand>,
+}
+
+/// A planned mission.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// How the rollout ended.
+    pub outcome: Outcome,
+    /// Steps simulated.
+    pub steps: u32,
+    /// Mission time at the end, s.
+    pub mission_time_s: f64,
+    /// The decision sequence.
+    pub decisions: Vec<Decision>,
+    /// Per UAV, its position at t = 0 and after every step while alive, km.
+    pub tracks: Vec<Vec<[f64; 2]>>,
+    /// Every event with its time.
+    pub events: Vec<Event>,
+}
+
+/// Plans from `situation` on `scenario` with `controller`.
+pub fn plan(scenario: &Scenario, situation: &Situation, controller: &dyn Controller) -> Result<Plan, PlanError> {
+    let mut env = Env::new(scenario.clone())?;
+    let (mut obs, info) = env.reset_to(situation)?;
+    let mut events = info.events;
+    let mut tracks: Vec<Vec<[f64; 2]>> = situation.uavs.iter().map(|p| vec![*p]).collect();
+    let mut decisions = Vec::new();
+    loop {
+        let alive: Vec<bool> = env.state().uavs.iter().map(|u| u.alive).collect();
+        let action = controller.act(&env, &obs)?;
+        let t_start_s = env.state().step as f64 * scenario.dt_s;
+        let r = env.step(&action)?;
+        let st = env.state();
+        let commands = (0..scenario.uavs.len())
+            .filter(|&i| alive[i])
+            .map(|i| {
+                let c = st.uavs[i].last_command;
+                UnitCommand {
+                    uav: i,
+                    heading_compass_deg: c.compass_deg(),
+                    heading_math_rad: c.heading_rad,
+                    speed_mps: c.speed_mps,
+                }
+            })
+            .collect();
+        decisions.push(Decision {
+            step: r.info.step,
+            t_start_s,
+            commands,
+        });
+        for (i, u) in st.uavs.iter().enumerate() {
+            if alive[i] {
+                tracks[i].push([u.pos.x, u.pos.y]);
+            }
+        }
+        events.extend(r.info.events);
+        if let Some(outcome) = r.info.outcome {
+            return Ok(Plan {
+                outcome,
+                steps: r.info.step,
+                mission_time_s: r.info.step as f64 * scenario.dt_s,
+                decisions,
+                tracks,
+                events,
+            });
+        }
+        obs = r.obs;
+    }
+}

@@ -1,0 +1,268 @@
+//! Training configuration: one documented struct, defaults from the paper's Table 5
+//! (lr 3e-4, clip 0.2, γ 0.995, λ 0.95, 1000-ish steps per round, loss = policy +
+//! 0.5·value + 0.01·entropy, minibatch 64, 3 seeds), read from TOML run files.
+
+use serde::{Deserialize, Serialize};
+
+use crate::sim::{ObsLayout, RewardKind};
+
+/// Which algorithm trains the policy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Algorithm {
+    /// PPO-clip (eqs. 10, 11), the paper's method.
+    Ppo,
+    /// Advantage actor-critic: one plain policy-gradient step per rollout.
+    A2c,
+    /// Trust-region policy optimisation: natural gradient by conjugate gradient on the
+    /// Fisher-vector product, line search on the KL constraint.
+    Trpo,
+}
+
+impl Algorithm {
+    /// Lower-case name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Algorithm::Ppo => "ppo",
+            Algorithm::A2c => "a2c",
+            Algorithm::Trpo => "trpo",
+        }
+    }
+}
+
+/// Start randomisation during training (paper eq. 14).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrainRandomisation {
+    /// Nominal start only (domain randomisation ablated).
+    None,
+    /// Nominal ± `local_radius_km`.
+    Local,
+    /// Anywhere on the map.
+    Wide,
+    /// Half the environments `local`, half `wide`.
+    Mixed,
+}
+
+/// The paper's training tricks, each switchable for the ablation (Fig. 14).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Tricks {
+    /// §4.3.3 / eq. 16: actor and critic share the hidden layers.
+    pub shared_trunk: bool,
+    /// §4.3.2 / eq. 15: entropy bonus with `ent_coef`.
+    pub entropy: bool,
+    /// §4.3.1 / eq. 14: randomised starts (`randomisation`); off = nominal only.
+    pub domain_randomisation: bool,
+    /// Eq. 17: observation Z-score with running statistics.
+    pub obs_norm: bool,
+    /// Eq. 18: advantages normalised per minibatch.
+    pub adv_norm: bool,
+    /// Eq. 19: value targets normalised by running return statistics.
+    pub value_norm: bool,
+    /// §5.1: orthogonal initialisation (else uniform ±1/√fan_in).
+    pub orthogonal_init: bool,
+    /// Eq. 20: learning rate decays linearly to 0.
+    pub lr_decay: bool,
+    /// Eq. 21: clip range decays linearly to 0.
+    pub clip_decay: bool,
+}
+
+impl Default for Tricks {
+    fn default() -> Self {
+        Tricks {
+            shared_trunk: true,
+            entropy: true,
+            domain_randomisation: true,
+            obs_norm: true,
+            adv_norm: true,
+            value_norm: true,
+            orthogonal_init: true,
+            lr_decay: true,
+            clip_decay: true,
+        }
+    }
+}
+
+/// TRPO's own settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrpoConfig {
+    /// KL constraint δ on the mean KL(old ‖ new).
+    pub max_kl: f64,
+    /// Conjugate-gradient iterations.
+    pub cg_iters: usize,
+    /// Damping added to the Fisher matrix.
+    pub damping: f64,
+    /// Line-search halvings.
+    pub backtracks: usize,
+    /// Value-function epochs per update (Adam, minibatches of `minibatch_size`).
+    pub vf_epochs: usize,
+}
+
+impl Default for TrpoConfig {
+    fn default() -> Self {
+        TrpoConfig {
+            max_kl: 0.01,
+            cg_iters: 10,
+            damping: 0.1,
+            backtracks: 10,
+            vf_epochs: 5,
+        }
+    }
+}
+
+/// A training run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Algorithm.
+    pub algorithm: Algorithm,
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed of everything random in the run (initialisation, starts, actions).
+    pub seed: u64,
+    /// Environment steps to train for.
+    pub total_steps: u64,
+    /// Environments stepped together.
+    pub num_envs: usize,
+    /// Steps per environment per round; a round is `num_envs × num_steps` transitions.
+    pub num_steps: usize,
+    /// Adam learning rate (Table 5: 3e-4).
+    pub lr: f64,
+    /// Discount γ (Table 5: 0.995).
+    pub gamma: f64,
+    /// GAE λ (Table 5: 0.95).
+    pub gae_lambda: f64,
+    /// PPO clip ε (Table 5: 0.2).
+    pub clip: f64,
+    /// PPO epochs per round.
+    pub epochs: usize,
+    /// Minibatch size (Table 5: 64).
+    pub minibatch_size: usize,
+    /// Value-loss coefficient (eq. 16: 0.5).
+    pub vf_coef: f64,
+    /// Entropy coefficient (eq. 16: 0.01).
+    pub ent_coef: f64,
+    /// Global gradient-norm clip.
+    pub max_grad_norm: f64,
+    /// Hidden widths (the paper: two layers).
+    pub hidden: Vec<usize>,
+    /// Initial log standard deviation of the policy.
+    pub init_log_std: f32,
+    /// Reward function.
+    pub reward: RewardKind,
+    /// Observation layout.
+    pub observation: ObsLayout,
+    /// Start randomisation when `tricks.domain_randomisation` is on.
+    pub randomisation: TrainRandomisation,
+    /// Half-width of `local` randomisation, km.
+    pub local_radius_km: f64,
+    /// Switchable tricks.
+    pub tricks: Tricks,
+    /// TRPO settings.
+    pub trpo: TrpoConfig,
+    /// Evaluate on the small in-training set every this many rounds (0 = never).
+    pub eval_every: usize,
+    /// Situations per set (local, wide) in the in-training evaluation.
+    pub eval_episodes: usize,
+    /// Write a checkpoint every this many rounds (0 = only at the end).
+    pub checkpoint_every: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            algorithm: Algorithm::Ppo,
+            scenario: "fighter-jammer".into(),
+            seed: 1,
+            total_steps: 2_000_000,
+            num_envs: 8,
+            num_steps: 128,
+            lr: 3e-4,
+            gamma: 0.995,
+            gae_lambda: 0.95,
+            clip: 0.2,
+            epochs: 10,
+            minibatch_size: 64,
+            vf_coef: 0.5,
+            ent_coef: 0.01,
+            max_grad_norm: 0.5,
+            hidden: vec![64, 64],
+            init_log_std: -0.5,
+            reward: RewardKind::Shaped,
+            observation: ObsLayout::Markov,
+            randomisation: TrainRandomisation::Mixed,
+            local_radius_km: 10.0,
+            tricks: Tricks::default(),
+            trpo: TrpoConfig::default(),
+            eval_every: 10,
+            eval_episodes: 100,
+            checkpoint_every: 50,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Defaults for `algorithm` (A2C: short rounds and one step per round; TRPO:
+    /// separate actor and critic, as its natural gradient is for the policy alone).
+    pub fn for_algorithm(algorithm: Algorithm) -> TrainConfig {
+        let mut c = TrainConfig {
+            algorithm,
+            ..TrainConfig::default()
+        };
+        match algorithm {
+            Algorithm::Ppo => {}
+            Algorithm::A2c => {
+                c.num_steps = 16;
+                c.epochs = 1;
+                c.lr = 7e-4;
+                c.eval_every = 80;
+                c.checkpoint_every = 400;
+            }
+            Algorithm::Trpo => {
+                c.tricks.shared_trunk = false;
+                c.epochs = 1;
+            }
+        }
+        c
+    }
+
+    /// Transitions per round.
+    pub fn batch_size(&self) -> usize {
+        self.num_envs * self.num_steps
+    }
+
+    /// Rounds in the run.
+    pub fn num_rounds(&self) -> usize {
+        (self.total_steps as usize).div_ceil(self.batch_size()).max(1)
+    }
+
+    /// Checks the settings; each problem is named.
+    pub fn validate(&self) -> Result<(), String> {
+        let mut p = Vec::new();
+        if self.num_envs == 0 || self.num_steps == 0 {
+            p.push("num_envs and num_steps must be positive");
+        }
+        if self.minibatch_size == 0 {
+            p.push("minibatch_size must be positive");
+        }
+        if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
+            p.push("gamma and gae_lambda must lie in [0, 1]");
+        }
+        if self.lr <= 0.0 || self.lr.is_nan() {
+            p.push("lr must be positive");
+        }
+        if self.hidden.is_empty() {
+            p.push("hidden needs at least one layer");
+        }
+        if self.algorithm == Algorithm::Trpo && self.tricks.shared_trunk {
+            p.push("trpo needs tricks.shared_trunk = false (its natural gradient is for the policy alone)");
+        }
+        if p.is_empty() {
+            Ok(())
+        } else {
+            Err(p.join("; "))
+        }
+    }
+}

@@ -1,0 +1,20 @@
+//! The offline trainer (cargo feature `train`): PPO with the paper's tricks, and A2C
+//! and TRPO as baselines, on the same networks and environments.
+//!
+//! # Layout
+//! * [`config`] — the documented run configuration (paper Table 5 defaults), TOML.
+//! * [`grad`] — batched forward, backward and forward-mode passes of the network.
+//! * [`common`] — Adam, clipping, running statistics, rollouts, GAE, the losses.
+//! * [`ppo`], [`a2c`], [`trpo`] — one update rule per algorithm.
+//! * [`run`] — the training loop: metrics CSV, progress, evaluation, checkpoints.
+
+pub mod a2c;
+pub mod common;
+pub mod config;
+pub mod grad;
+pub mod ppo;
+pub mod run;
+pub mod trpo;
+
+pub use config::{Algorithm, TrainConfig};
+pub use run::{train, TrainerState};

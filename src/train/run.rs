@@ -1,0 +1,325 @@
+//! The training loop shared by every algorithm: build the environments and network
+//! from the config, then round after round collect a rollout, compute GAE, let the
+//! algorithm update, refresh the normalisation statistics, log metrics (CleanRL names)
+//! to CSV, report progress, evaluate, and checkpoint. Single-threaded, so a run is
+//! bit-identical for a given config and seed.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+
+use super::common::{collect, gae, Adam, LossStats, RunningStats};
+use super::config::{Algorithm, TrainConfig, TrainRandomisation};
+use crate::eval::{eval_sets, evaluate, EvalReport, TRAINING_EVAL_SEED};
+use crate::policy::network::{ActorCritic, NetShape};
+use crate::rng::Rng;
+use crate::sim::{Outcome, Randomisation, Scenario, VecEnv};
+
+/// Everything a run needs to continue: saved whole in checkpoints.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TrainerState {
+    /// The run's configuration.
+    pub cfg: TrainConfig,
+    /// The network being trained.
+    pub net: ActorCritic,
+    /// Optimiser state.
+    pub adam: Adam,
+    /// Observation statistics (eq. 17).
+    pub obs_stats: RunningStats,
+    /// Return statistics (eq. 19).
+    pub ret_stats: RunningStats,
+    /// Action sampling and minibatch shuffling.
+    pub rng: Rng,
+    /// The environments.
+    pub venv: VecEnv,
+    /// Their current observations.
+    pub obs: Vec<f32>,
+    /// Rounds done.
+    pub round: usize,
+    /// Environment steps done.
+    pub global_step: u64,
+    /// Wall time spent so far over all sessions of the run, s.
+    pub wall_time_s: f64,
+}
+
+/// One row of `metrics.csv`.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Metrics {
+    /// Environment steps so far.
+    pub global_step: u64,
+    /// Rounds so far.
+    pub round: usize,
+    /// `losses/policy_loss`.
+    pub policy_loss: f64,
+    /// `losses/value_loss`.
+    pub value_loss: f64,
+    /// `losses/entropy`.
+    pub entropy: f64,
+    /// `losses/approx_kl`.
+    pub approx_kl: f64,
+    /// `losses/clipfrac`.
+    pub clipfrac: f64,
+    /// `charts/episodic_return`: mean over training episodes ended this round.
+    pub episodic_return: Option<f64>,
+    /// `charts/success_rate`: fraction of training episodes ended this round that succeeded.
+    pub success_rate: Option<f64>,
+    /// `charts/eval_success_local` (deterministic, in-training set).
+    pub eval_success_local: Option<f64>,
+    /// `charts/eval_success_wide`.
+    pub eval_success_wide: Option<f64>,
+    /// `charts/learning_rate`.
+    pub learning_rate: f64,
+    /// `charts/SPS`: environment steps per second in this round.
+    pub sps: f64,
+    /// Wall time since the start of the run, s.
+    pub wall_time_s: f64,
+}
+
+const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,charts/SPS,wall_time_s";
+
+impl Metrics {
+    fn csv(&self) -> String {
+        let o = |x: Option<f64>| x.map(|v| format!("{v:.6}")).unwrap_or_default();
+        format!(
+            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{:.1},{:.2}",
+            self.global_step,
+            self.round,
+            self.policy_loss,
+            self.value_loss,
+            self.entropy,
+            self.approx_kl,
+            self.clipfrac,
+            o(self.episodic_return),
+            o(self.success_rate),
+            o(self.eval_success_local),
+            o(self.eval_success_wide),
+            self.learning_rate,
+            self.sps,
+            self.wall_time_s
+        )
+    }
+}
+
+/// The scenario of `cfg` with its reward and observation.
+pub fn base_scenario(cfg: &TrainConfig) -> Result<Scenario> {
+    let mut sc = Scenario::by_name(&cfg.scenario).with_context(|| format!("unknown scenario `{}`", cfg.scenario))?;
+    sc.reward = cfg.reward;
+    sc.observation = cfg.observation;
+    Ok(sc)
+}
+
+fn env_scenarios(cfg: &TrainConfig, base: &Scenario) -> Vec<Scenario> {
+    let local = Randomisation::Local {
+        radius_km: cfg.local_radius_km,
+    };
+    (0..cfg.num_envs)
+        .map(|i| {
+            let mut sc = base.clone();
+            sc.randomisation = if !cfg.tricks.domain_randomisation {
+                Randomisation::None
+            } else {
+                match cfg.randomisation {
+                    TrainRandomisation::None => Randomisation::None,
+                    TrainRandomisation::Local => local,
+                    TrainRandomisation::Wide => Randomisation::Wide,
+                    TrainRandomisation::Mixed if i % 2 == 0 => local,
+                    TrainRandomisation::Mixed => Randomisation::Wide,
+                }
+            };
+            sc
+        })
+        .collect()
+}
+
+impl TrainerState {
+    /// A fresh run.
+    pub fn new(cfg: TrainConfig) -> Result<TrainerState> {
+        cfg.validate().map_err(anyhow::Error::msg)?;
+        let base = base_scenario(&cfg)?;
+        let mut venv = VecEnv::from_scenarios(&env_scenarios(&cfg, &base))?;
+        let obs = venv.reset(Rng::derive(cfg.seed, 1).next_u64());
+        let mut init_rng = Rng::derive(cfg.seed, 2);
+        let shape = NetShape {
+            hidden: cfg.hidden.clone(),
+            shared: cfg.tricks.shared_trunk,
+        };
+        let mut net = ActorCritic::new(base.obs_dim(), base.act_dim(), &shape, cfg.tricks.orthogonal_init, &mut init_rng);
+        net.log_std.iter_mut().for_each(|l| *l = cfg.init_log_std);
+        let adam = Adam::new(&net.param_slices());
+        Ok(TrainerState {
+            obs_stats: RunningStats::new(base.obs_dim()),
+            ret_stats: RunningStats::new(1),
+            rng: Rng::derive(cfg.seed, 3),
+            net,
+            adam,
+            venv,
+            obs,
+            round: 0,
+            global_step: 0,
+            wall_time_s: 0.0,
+            cfg,
+        })
+    }
+
+    /// Whether the run has done all its rounds.
+    pub fn finished(&self) -> bool {
+        self.round >= self.cfg.num_rounds()
+    }
+
+    /// One round: rollout, GAE, update, statistics. Returns its metrics.
+    pub fn round(&mut self) -> Metrics {
+        let t0 = Instant::now();
+        let cfg = self.cfg.clone();
+        let frac = 1.0 - self.round as f64 / cfg.num_rounds() as f64;
+        if cfg.tricks.obs_norm {
+            self.net.obs_mean = self.obs_stats.mean_f32();
+            self.net.obs_std = self.obs_stats.std_f32();
+        }
+        let rollout = collect(&self.net, &mut self.venv, &mut self.obs, cfg.num_steps, &mut self.rng);
+        let (adv, ret) = gae(&rollout, cfg.gamma, cfg.gae_lambda);
+        let targets: Vec<f32> = if cfg.tricks.value_norm {
+            self.ret_stats.update(&ret);
+            let (m, s) = (self.ret_stats.mean[0] as f32, self.ret_stats.std_f32()[0]);
+            self.net.value_offset = m;
+            self.net.value_scale = s;
+            ret.iter().map(|r| (r - m) / s).collect()
+        } else {
+            ret.clone()
+        };
+        let stats: LossStats = match cfg.algorithm {
+            Algorithm::Ppo => super::ppo::update(self, &rollout, &adv, &targets, frac),
+            Algorithm::A2c => super::a2c::update(self, &rollout, &adv, &targets, frac),
+            Algorithm::Trpo => super::trpo::update(self, &rollout, &adv, &targets, frac),
+        };
+        if cfg.tricks.obs_norm {
+            self.obs_stats.update(&rollout.obs);
+        }
+        self.round += 1;
+        self.global_step += cfg.batch_size() as u64;
+        let dt = t0.elapsed().as_secs_f64();
+        self.wall_time_s += dt;
+        let n_end = rollout.ended.len();
+        let mean = |f: &dyn Fn(&crate::sim::vec_env::EpisodeEnd) -> f64| {
+            (n_end > 0).then(|| rollout.ended.iter().map(f).sum::<f64>() / n_end as f64)
+        };
+        Metrics {
+            global_step: self.global_step,
+            round: self.round,
+            policy_loss: stats.policy_loss,
+            value_loss: stats.value_loss,
+            entropy: stats.entropy,
+            approx_kl: stats.approx_kl,
+            clipfrac: stats.clipfrac,
+            episodic_return: mean(&|e| e.ret),
+            success_rate: mean(&|e| if e.outcome == Outcome::Success { 1.0 } else { 0.0 }),
+            eval_success_local: None,
+            eval_success_wide: None,
+            learning_rate: if cfg.tricks.lr_decay { cfg.lr * frac } else { cfg.lr },
+            sps: cfg.batch_size() as f64 / dt.max(1e-9),
+            wall_time_s: self.wall_time_s,
+        }
+    }
+
+    /// The network as it would be exported now (current normalisation frozen in).
+    pub fn export_net(&self) -> ActorCritic {
+        let mut net = self.net.clone();
+        if self.cfg.tricks.obs_norm {
+            net.obs_mean = self.obs_stats.mean_f32();
+            net.obs_std = self.obs_stats.std_f32();
+        }
+        net
+    }
+}
+
+/// Evaluates a network deterministically on `n` local + `n` wide situations from `seed`.
+pub fn evaluate_net(cfg: &TrainConfig, net: &ActorCritic, n: usize, seed: u64) -> Result<EvalReport> {
+    let sc = base_scenario(cfg)?;
+    let sets = eval_sets(&sc, n, seed);
+    Ok(evaluate(&sc, net, &sets, cfg.algorithm.as_str(), seed)?)
+}
+
+/// Where a run keeps its files.
+pub struct RunDir(pub PathBuf);
+
+impl RunDir {
+    /// `metrics.csv`.
+    pub fn metrics(&self) -> PathBuf {
+        self.0.join("metrics.csv")
+    }
+    /// `checkpoint.json`.
+    pub fn checkpoint(&self) -> PathBuf {
+        self.0.join("checkpoint.json")
+    }
+    /// `config.toml`.
+    pub fn config(&self) -> PathBuf {
+        self.0.join("config.toml")
+    }
+}
+
+/// Writes a checkpoint atomically (temp file, then rename).
+pub fn save_checkpoint(state: &TrainerState, path: &Path) -> Result<()> {
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, serde_json::to_vec(state)?)?;
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
+
+/// Loads a checkpoint.
+pub fn load_checkpoint(path: &Path) -> Result<TrainerState> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_slice(&bytes).with_context(|| format!("parsing checkpoint {}", path.display()))
+}
+
+/// Runs (or resumes) training in `dir` until the config's step budget; `progress`
+/// prints a line every few seconds. Returns the final state.
+pub fn train(state: TrainerState, dir: &Path, progress: bool) -> Result<TrainerState> {
+    let mut state = state;
+    let run = RunDir(dir.to_path_buf());
+    std::fs::create_dir_all(dir)?;
+    std::fs::write(run.config(), toml::to_string_pretty(&state.cfg)?)?;
+    let fresh = state.round == 0;
+    if fresh {
+        std::fs::write(run.metrics(), format!("{CSV_HEADER}\n"))?;
+    }
+    let mut csv = std::fs::OpenOptions::new().append(true).open(run.metrics())?;
+    let mut last_print = Instant::now();
+    let rounds = state.cfg.num_rounds();
+    while !state.finished() {
+        let mut m = state.round();
+        let cfg = &state.cfg;
+        let eval_now = cfg.eval_every > 0 && (state.round % cfg.eval_every == 0 || state.finished());
+        if eval_now && cfg.eval_episodes > 0 {
+            let report = evaluate_net(cfg, &state.export_net(), cfg.eval_episodes, TRAINING_EVAL_SEED)?;
+            m.eval_success_local = report.set("local").map(|s| s.success_rate);
+            m.eval_success_wide = report.set("wide").map(|s| s.success_rate);
+        }
+        writeln!(csv, "{}", m.csv())?;
+        if progress && (last_print.elapsed().as_secs_f64() > 5.0 || state.finished() || eval_now) {
+            last_print = Instant::now();
+            let pct = |x: Option<f64>| x.map(|v| format!("{:.1}%", 100.0 * v)).unwrap_or_else(|| "-".into());
+            eprintln!(
+                "[{} {} seed {}] round {}/{} step {} | {:.0} steps/s | return {} | train success {} | eval local {} wide {} | kl {:.4}",
+                cfg.algorithm.as_str(),
+                cfg.scenario,
+                cfg.seed,
+                state.round,
+                rounds,
+                state.global_step,
+                m.sps,
+                m.episodic_return.map(|r| format!("{r:.3}")).unwrap_or_else(|| "-".into()),
+                pct(m.success_rate),
+                pct(m.eval_success_local),
+                pct(m.eval_success_wide),
+                m.approx_kl
+            );
+        }
+        if cfg.checkpoint_every > 0 && state.round % cfg.checkpoint_every == 0 {
+            save_checkpoint(&state, &run.checkpoint())?;
+        }
+    }
+    save_checkpoint(&state, &run.checkpoint())?;
+    Ok(state)
+}
