@@ -45,20 +45,35 @@ fn env_steps(c: &mut Criterion) {
 
 fn inference(c: &mut Criterion) {
     let sc = Scenario::fighter_jammer();
-    let net = ActorCritic::new(sc.obs_dim(), sc.act_dim(), &NetShape::default(), true, &mut Rng::seed_from_u64(3));
+    let net = ActorCritic::new(
+        sc.obs_dim(),
+        sc.act_dim(),
+        &NetShape::default(),
+        true,
+        &mut Rng::seed_from_u64(3),
+    );
     let bytes = to_onnx(&net, &PolicyMeta::for_scenario(&sc, "bench", "fixture"));
     let lib = std::env::var_os("SEAD_ORT_LIB")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/onnxruntime/libonnxruntime.so"));
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(".cache/onnxruntime/libonnxruntime.so")
+        });
     let env = init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh");
     let policy = OnnxPolicy::from_bytes(env, &bytes, "bench", 1).unwrap();
     let mut rng = Rng::seed_from_u64(9);
     let mut g = c.benchmark_group("inference");
     for n in [1usize, 256] {
-        let obs: Vec<f32> = (0..n * sc.obs_dim()).map(|_| rng.range(-1.0, 1.0) as f32).collect();
+        let obs: Vec<f32> = (0..n * sc.obs_dim())
+            .map(|_| rng.range(-1.0, 1.0) as f32)
+            .collect();
         g.throughput(Throughput::Elements(n as u64));
-        g.bench_function(format!("ort/batch_{n}"), |b| b.iter(|| policy.infer(black_box(&obs)).unwrap().1[0]));
-        g.bench_function(format!("rust_forward/batch_{n}"), |b| b.iter(|| net.forward(black_box(&obs)).value[0]));
+        g.bench_function(format!("ort/batch_{n}"), |b| {
+            b.iter(|| policy.infer(black_box(&obs)).unwrap().1[0])
+        });
+        g.bench_function(format!("rust_forward/batch_{n}"), |b| {
+            b.iter(|| net.forward(black_box(&obs)).value[0])
+        });
     }
     g.finish();
 }

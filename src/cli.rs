@@ -115,6 +115,9 @@ pub struct TrainArgs {
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
+    /// Stop after this many rounds (with a checkpoint); `--resume` continues.
+    #[arg(long)]
+    pub stop_after_rounds: Option<usize>,
 }
 
 /// Arguments of `simulate`.
@@ -163,8 +166,11 @@ pub struct CheckModelArgs {
 
 /// Sets up `tracing` on stderr (`RUST_LOG` filters, default `info`).
 pub fn init_tracing(format: LogFormat) {
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,ort=warn".into());
-    let builder = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr);
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| "info,ort=warn".into());
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
     let _ = match format {
         LogFormat::Human => builder.try_init(),
         LogFormat::Json => builder.json().try_init(),
@@ -202,8 +208,10 @@ fn simulate(args: SimulateArgs) -> Result<()> {
     let mut scenario = scenario_by_name(&args.scenario)?;
     let situation = match (&args.situation, args.randomise) {
         (Some(path), _) => {
-            let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-            serde_json::from_str::<Situation>(&text).with_context(|| format!("parsing {}", path.display()))?
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            serde_json::from_str::<Situation>(&text)
+                .with_context(|| format!("parsing {}", path.display()))?
         }
         (None, Some(r)) => {
             let rnd = match r {
@@ -220,14 +228,19 @@ fn simulate(args: SimulateArgs) -> Result<()> {
         }
         scenario.max_steps = m;
     }
-    let policy_arg = args.policy.clone().unwrap_or_else(|| format!("models/{}.onnx", scenario.name));
+    let policy_arg = args
+        .policy
+        .clone()
+        .unwrap_or_else(|| format!("models/{}.onnx", scenario.name));
     let onnx;
     let (controller, label): (&dyn Controller, String) = if policy_arg == "scripted" {
         (&Scripted, "scripted tactic".into())
     } else {
         let path = PathBuf::from(&policy_arg);
         if !path.is_file() {
-            bail!("no policy at {policy_arg} (pass --policy scripted, or the path of an ONNX policy)");
+            bail!(
+                "no policy at {policy_arg} (pass --policy scripted, or the path of an ONNX policy)"
+            );
         }
         onnx = load_policy(&path, args.ort_lib.clone(), 1)?;
         if onnx.meta().scenario != scenario.name {
@@ -238,7 +251,10 @@ fn simulate(args: SimulateArgs) -> Result<()> {
             );
         }
         scenario.observation = onnx.meta().obs_layout;
-        (&onnx, format!("{} ({})", onnx.meta().model_name, policy_arg))
+        (
+            &onnx,
+            format!("{} ({})", onnx.meta().model_name, policy_arg),
+        )
     };
     let plan = plan(&scenario, &situation, controller)?;
     if args.json {
@@ -257,7 +273,12 @@ fn print_summary(scenario: &Scenario, situation: &Situation, plan: &Plan, label:
         .iter()
         .zip(&scenario.uavs)
         .map(|(p, u)| format!("{} ({:.1}, {:.1})", u.role.as_str(), p[0], p[1]))
-        .chain(situation.sams.iter().map(|p| format!("sam ({:.1}, {:.1})", p[0], p[1])))
+        .chain(
+            situation
+                .sams
+                .iter()
+                .map(|p| format!("sam ({:.1}, {:.1})", p[0], p[1])),
+        )
         .collect();
     println!("start      {}", units.join(", "));
     println!(
@@ -291,13 +312,20 @@ fn check_model(args: CheckModelArgs) -> Result<()> {
                     })?;
                     let (obs, _) = env.reset(Some(0));
                     let (action, value) = p.infer(&obs)?;
-                    Ok((p.meta().clone(), p.scenario().clone(), Some((action, value[0], p.sha256().to_string()))))
+                    Ok((
+                        p.meta().clone(),
+                        p.scenario().clone(),
+                        Some((action, value[0], p.sha256().to_string())),
+                    ))
                 })
         };
         match checked {
             Ok((meta, sc, probe)) => {
                 println!("{}: ok", path.display());
-                println!("  model        {} v{} ({})", meta.model_name, meta.model_version, meta.algorithm);
+                println!(
+                    "  model        {} v{} ({})",
+                    meta.model_name, meta.model_version, meta.algorithm
+                );
                 println!("  scenario     {}", meta.scenario);
                 println!(
                     "  observation  {} v{}, obs [N, {}]",
@@ -305,8 +333,14 @@ fn check_model(args: CheckModelArgs) -> Result<()> {
                     meta.obs_layout.version(),
                     meta.obs_dim
                 );
-                println!("  action       {}, action [N, {}], value [N, 1]", meta.action_layout, meta.act_dim);
-                println!("  training     seed {}, {} env steps", meta.train_seed, meta.train_steps);
+                println!(
+                    "  action       {}, action [N, {}], value [N, 1]",
+                    meta.action_layout, meta.act_dim
+                );
+                println!(
+                    "  training     seed {}, {} env steps",
+                    meta.train_seed, meta.train_steps
+                );
                 if let Some(e) = &meta.eval {
                     println!("  evaluation   {e}");
                 }
@@ -332,9 +366,18 @@ fn eval(args: EvalArgs) -> Result<()> {
     use crate::eval::{eval_sets, evaluate, HELD_OUT_SEED};
     let seed = args.seed.unwrap_or(HELD_OUT_SEED);
     let report = if args.policy == "scripted" {
-        let name = args.scenario.as_deref().context("--scenario is required with --policy scripted")?;
+        let name = args
+            .scenario
+            .as_deref()
+            .context("--scenario is required with --policy scripted")?;
         let sc = scenario_by_name(name)?;
-        evaluate(&sc, &Scripted, &eval_sets(&sc, args.episodes, seed), "scripted", seed)?
+        evaluate(
+            &sc,
+            &Scripted,
+            &eval_sets(&sc, args.episodes, seed),
+            "scripted",
+            seed,
+        )?
     } else {
         let policy = load_policy(Path::new(&args.policy), args.ort_lib.clone(), 1)?;
         let sc = policy.scenario().clone();
@@ -344,7 +387,13 @@ fn eval(args: EvalArgs) -> Result<()> {
             }
         }
         let label = format!("{} ({})", policy.meta().model_name, policy.meta().algorithm);
-        evaluate(&sc, &policy, &eval_sets(&sc, args.episodes, seed), &label, seed)?
+        evaluate(
+            &sc,
+            &policy,
+            &eval_sets(&sc, args.episodes, seed),
+            &label,
+            seed,
+        )?
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -363,13 +412,20 @@ fn train(args: TrainArgs) -> Result<()> {
     let run_dir = run::RunDir(args.out.clone());
     let state = if args.resume {
         let st = run::load_checkpoint(&run_dir.checkpoint())?;
-        eprintln!("resuming {} at round {} ({} steps)", args.out.display(), st.round, st.global_step);
+        eprintln!(
+            "resuming {} at round {} ({} steps)",
+            args.out.display(),
+            st.round,
+            st.global_step
+        );
         st
     } else {
         let mut cfg = match (&args.config, args.algorithm) {
             (Some(path), _) => {
-                let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-                toml::from_str::<TrainConfig>(&text).with_context(|| format!("parsing {}", path.display()))?
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("reading {}", path.display()))?;
+                toml::from_str::<TrainConfig>(&text)
+                    .with_context(|| format!("parsing {}", path.display()))?
             }
             (None, Some(a)) => TrainConfig::for_algorithm(a),
             (None, None) => TrainConfig::default(),
@@ -391,7 +447,15 @@ fn train(args: TrainArgs) -> Result<()> {
         TrainerState::new(cfg)?
     };
     let t0 = std::time::Instant::now();
-    let state = run::train(state, &args.out, !args.quiet)?;
+    let state = run::train_until(state, &args.out, !args.quiet, args.stop_after_rounds)?;
+    if !state.finished() {
+        eprintln!(
+            "stopped at round {} of {}; continue with --resume",
+            state.round,
+            state.cfg.num_rounds()
+        );
+        return Ok(());
+    }
     let cfg = state.cfg.clone();
     let net = state.export_net();
     std::fs::write(args.out.join("policy.json"), serde_json::to_vec(&net)?)?;
@@ -427,7 +491,11 @@ fn train(args: TrainArgs) -> Result<()> {
         std::fs::write(path, to_onnx(&net, &meta))?;
         let card = model_card(&name, &cfg, &state, report.as_ref(), path, &args)?;
         std::fs::write(path.with_extension("md"), card)?;
-        eprintln!("exported {} and {}", path.display(), path.with_extension("md").display());
+        eprintln!(
+            "exported {} and {}",
+            path.display(),
+            path.with_extension("md").display()
+        );
     }
     Ok(())
 }
@@ -442,8 +510,15 @@ fn model_card(
     args: &TrainArgs,
 ) -> Result<String> {
     let mut s = format!("# Model card: `{name}`\n\n");
-    s += &format!("- scenario: `{}`\n- algorithm: `{}`\n", cfg.scenario, cfg.algorithm.as_str());
-    s += &format!("- seed: {}\n- environment steps: {}\n", cfg.seed, state.global_step);
+    s += &format!(
+        "- scenario: `{}`\n- algorithm: `{}`\n",
+        cfg.scenario,
+        cfg.algorithm.as_str()
+    );
+    s += &format!(
+        "- seed: {}\n- environment steps: {}\n",
+        cfg.seed, state.global_step
+    );
     s += &format!(
         "- wall time: {:.0} s of training on this project's 2-core machine (single-threaded)\n",
         state.wall_time_s
@@ -466,7 +541,13 @@ fn model_card(
         .config
         .as_ref()
         .map(|c| format!("--config {}", c.display()))
-        .unwrap_or_else(|| format!("--algorithm {} --scenario {}", cfg.algorithm.as_str(), cfg.scenario));
+        .unwrap_or_else(|| {
+            format!(
+                "--algorithm {} --scenario {}",
+                cfg.algorithm.as_str(),
+                cfg.scenario
+            )
+        });
     s += "## Retrain\n\n```sh\n";
     s += &format!(
         "cargo run --release -- train {config_arg} --seed {} --total-steps {} --out runs/{name} --export {}\n",

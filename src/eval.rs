@@ -47,7 +47,9 @@ pub struct EvalSet {
 pub fn eval_sets(scenario: &Scenario, n: usize, seed: u64) -> Vec<EvalSet> {
     let draw = |rnd: Randomisation, stream: u64| {
         let mut rng = Rng::derive(seed, stream);
-        (0..n).map(|_| sample_situation(scenario, rnd, &mut rng)).collect()
+        (0..n)
+            .map(|_| sample_situation(scenario, rnd, &mut rng))
+            .collect()
     };
     vec![
         EvalSet {
@@ -113,7 +115,16 @@ impl EvalReport {
     pub fn table(&self) -> String {
         let mut s = format!(
             "{} on {} (seed {:#x})\n{:<8} {:>8} {:>9} {:>9} {:>8} {:>9} {:>10}\n",
-            self.policy, self.scenario, self.seed, "set", "episodes", "success", "shot_down", "left_map", "truncated", "mean_steps"
+            self.policy,
+            self.scenario,
+            self.seed,
+            "set",
+            "episodes",
+            "success",
+            "shot_down",
+            "left_map",
+            "truncated",
+            "mean_steps"
         );
         for r in &self.sets {
             s += &format!(
@@ -124,7 +135,9 @@ impl EvalReport {
                 r.shot_down,
                 r.left_map,
                 r.truncated,
-                r.mean_steps_to_success.map(|m| format!("{m:.1}")).unwrap_or_else(|| "-".into())
+                r.mean_steps_to_success
+                    .map(|m| format!("{m:.1}"))
+                    .unwrap_or_else(|| "-".into())
             );
         }
         s
@@ -132,7 +145,13 @@ impl EvalReport {
 }
 
 /// Evaluates `controller` (deterministic) on `sets`.
-pub fn evaluate(scenario: &Scenario, controller: &dyn Controller, sets: &[EvalSet], label: &str, seed: u64) -> Result<EvalReport, PlanError> {
+pub fn evaluate(
+    scenario: &Scenario,
+    controller: &dyn Controller,
+    sets: &[EvalSet],
+    label: &str,
+    seed: u64,
+) -> Result<EvalReport, PlanError> {
     let mut reports = Vec::new();
     for set in sets {
         let mut r = SetReport {

@@ -89,7 +89,11 @@ pub struct Plan {
 }
 
 /// Plans from `situation` on `scenario` with `controller`.
-pub fn plan(scenario: &Scenario, situation: &Situation, controller: &dyn Controller) -> Result<Plan, PlanError> {
+pub fn plan(
+    scenario: &Scenario,
+    situation: &Situation,
+    controller: &dyn Controller,
+) -> Result<Plan, PlanError> {
     let mut env = Env::new(scenario.clone())?;
     let (mut obs, info) = env.reset_to(situation)?;
     let mut events = info.events;

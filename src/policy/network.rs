@@ -6,6 +6,9 @@
 //! This forward pass is the reference the ONNX export must reproduce; the trainers
 //! add their own backward pass on the same parameters.
 
+// Index loops mirror the maths (sample i, feature k) in the numeric kernels.
+#![allow(clippy::needless_range_loop)]
+
 use serde::{Deserialize, Serialize};
 
 use crate::rng::Rng;
@@ -231,7 +234,10 @@ impl ActorCritic {
     /// Mutable form of [`ActorCritic::param_slices`], same order.
     pub fn param_slices_mut(&mut self) -> Vec<&mut [f32]> {
         let mut v: Vec<&mut [f32]> = Vec::new();
-        let layers = self.actor.iter_mut().chain(self.critic.iter_mut().flatten());
+        let layers = self
+            .actor
+            .iter_mut()
+            .chain(self.critic.iter_mut().flatten());
         for l in layers.chain([&mut self.mu_head, &mut self.v_head]) {
             v.push(&mut l.w);
             v.push(&mut l.b);
@@ -278,7 +284,12 @@ impl ActorCritic {
     }
 
     fn trunk(layers: &[Dense], x: &[f32]) -> Vec<f32> {
-        let width = layers.iter().map(|l| l.n_out).max().unwrap_or(0).max(x.len());
+        let width = layers
+            .iter()
+            .map(|l| l.n_out)
+            .max()
+            .unwrap_or(0)
+            .max(x.len());
         let (mut h, mut y) = (Vec::with_capacity(width), vec![0.0; width]);
         h.extend_from_slice(x);
         for l in layers {

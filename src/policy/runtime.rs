@@ -219,7 +219,7 @@ impl OnnxPolicy {
     /// worker thread, never from an async task.
     pub fn infer(&self, obs: &[f32]) -> Result<(Vec<f32>, Vec<f32>), RuntimeError> {
         let d = self.meta.obs_dim;
-        if obs.is_empty() || obs.len() % d != 0 {
+        if obs.is_empty() || !obs.len().is_multiple_of(d) {
             return Err(RuntimeError::BatchShape {
                 got: obs.len(),
                 obs_dim: d,

@@ -8,7 +8,7 @@
 //!   more than finishing; the tests record this rather than hide it.
 //! * `shaped` (default) — +1 on success, −1 on failure, potential-based shaping
 //!   F = γ·Φ(s') − Φ(s) (Ng et al. 1999, Φ = 0 at termination) toward each live UAV's
-//!   engagement ring around the nearest live SAM, and a step cost, so that the
+//!   current ring around the nearest live SAM ([`shaping_ring`]), and a step cost, so that the
 //!   discounted shaping telescopes to −Φ(s₀) + γᵀΦ(s_T) whatever the path and
 //!   finishing quickly is optimal.
 
@@ -43,7 +43,8 @@ fn ring_distance(d: f64, lo: f64, hi: f64) -> f64 {
     }
 }
 
-/// The engagement ring [lo, hi] (km from the SAM) that a UAV of `role` works from.
+/// The engagement ring [lo, hi] (km from the SAM) that a UAV of `role` finally works
+/// from (used to check that a start is winnable).
 pub fn engagement_ring(
     scenario: &Scenario,
     role: UavRole,
@@ -59,12 +60,46 @@ pub fn engagement_ring(
     }
 }
 
-/// Shaping potential Φ(s) = −Σ over live UAVs of their distance to their engagement
-/// ring around the nearest live SAM, divided by the map size. Zero once no SAM lives.
+/// Width of the staging ring just outside a SAM's range, km.
+pub const STAGING_WIDTH_KM: f64 = 3.0;
+
+/// The ring a UAV is drawn toward by the shaping potential in the current state: the
+/// tactic of `sead-model.md` as geometry. A fighter stages just outside the SAM's
+/// (unjammed) range until the SAM is jammed or reloading, then its attack ring; a
+/// jammer its jam ring; a decoy stages until every fighter is staged, then goes in.
+/// Φ stays a function of the state, so the shaping stays potential-based.
+pub fn shaping_ring(scenario: &Scenario, state: &State, uav: usize, sam: usize) -> (f64, f64) {
+    let spec = &scenario.uavs[uav];
+    let s = &state.sams[sam];
+    let sam_spec = &scenario.sams[sam];
+    let staging = (
+        sam_spec.range_km + 0.5,
+        sam_spec.range_km + STAGING_WIDTH_KM,
+    );
+    match spec.role {
+        UavRole::Fighter if scenario.has_jammer() && !s.jammed => staging,
+        UavRole::Fighter if !scenario.has_jammer() && s.cooldown == 0 => staging,
+        UavRole::Decoy => {
+            let fighters_staged = state.uavs.iter().zip(&scenario.uavs).all(|(u, us)| {
+                us.role != UavRole::Fighter || !u.alive || (u.pos - s.pos).norm() <= staging.1 + 0.5
+            });
+            if fighters_staged {
+                (0.0, sam_spec.range_km)
+            } else {
+                staging
+            }
+        }
+        role => engagement_ring(scenario, role, spec.range_km, sam),
+    }
+}
+
+/// Shaping potential Φ(s) = −Σ over live UAVs of their distance to their
+/// [`shaping_ring`] around the nearest live SAM, divided by the map size. Zero once no
+/// SAM lives.
 pub fn potential(scenario: &Scenario, state: &State) -> f64 {
     let l = scenario.map_size_km;
     let mut phi = 0.0;
-    for (u, spec) in state.uavs.iter().zip(&scenario.uavs) {
+    for (i, u) in state.uavs.iter().enumerate() {
         if !u.alive {
             continue;
         }
@@ -76,7 +111,7 @@ pub fn potential(scenario: &Scenario, state: &State) -> f64 {
             .map(|(j, s)| (j, (u.pos - s.pos).norm()))
             .min_by(|a, b| a.1.total_cmp(&b.1));
         if let Some((j, d)) = nearest {
-            let (lo, hi) = engagement_ring(scenario, spec.role, spec.range_km, j);
+            let (lo, hi) = shaping_ring(scenario, state, i, j);
             phi -= ring_distance(d, lo, hi) / l;
         }
     }

@@ -79,7 +79,7 @@ pub fn scripted_action(sc: &Scenario, st: &State) -> Vec<f32> {
         // which near the map edge could fly it off the map.
         let (heading, dist_km) = if d > goal + min_step {
             (toward, d - goal)
-        } else if st.step % 2 == 0 {
+        } else if st.step.is_multiple_of(2) {
             (toward, 0.0)
         } else {
             (away, 0.0)

@@ -54,12 +54,16 @@ impl VecEnv {
     /// One environment per scenario (e.g. half `local`, half `wide` randomisation);
     /// all must share observation and action sizes.
     pub fn from_scenarios(scenarios: &[Scenario]) -> Result<VecEnv, EnvError> {
-        let first = scenarios.first().ok_or_else(|| EnvError::Scenario(vec!["no environments".into()]))?;
+        let first = scenarios
+            .first()
+            .ok_or_else(|| EnvError::Scenario(vec!["no environments".into()]))?;
         let (obs_dim, act_dim) = (first.obs_dim(), first.act_dim());
         let mut envs = Vec::with_capacity(scenarios.len());
         for sc in scenarios {
             if sc.obs_dim() != obs_dim || sc.act_dim() != act_dim {
-                return Err(EnvError::Scenario(vec!["environments differ in observation or action size".into()]));
+                return Err(EnvError::Scenario(vec![
+                    "environments differ in observation or action size".into(),
+                ]));
             }
             envs.push(Env::new(sc.clone())?);
         }

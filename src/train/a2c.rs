@@ -7,12 +7,36 @@ use super::ppo::minibatch_epochs;
 use super::run::TrainerState;
 
 /// One A2C update: a single gradient step on the whole round.
-pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], frac: f64) -> LossStats {
+pub fn update(
+    st: &mut TrainerState,
+    r: &Rollout,
+    adv: &[f32],
+    targets: &[f32],
+    frac: f64,
+) -> LossStats {
     let cfg = st.cfg.clone();
-    let lr = if cfg.tricks.lr_decay { cfg.lr * frac } else { cfg.lr };
+    let lr = if cfg.tricks.lr_decay {
+        cfg.lr * frac
+    } else {
+        cfg.lr
+    };
     let coefs = Coefs {
         vf: cfg.vf_coef,
-        ent: if cfg.tricks.entropy { cfg.ent_coef } else { 0.0 },
+        ent: if cfg.tricks.entropy {
+            cfg.ent_coef
+        } else {
+            0.0
+        },
     };
-    minibatch_epochs(st, r, adv, targets, Surrogate::Vanilla, &coefs, 1, adv.len(), lr)
+    minibatch_epochs(
+        st,
+        r,
+        adv,
+        targets,
+        Surrogate::Vanilla,
+        &coefs,
+        1,
+        adv.len(),
+        lr,
+    )
 }

@@ -1,6 +1,9 @@
 //! Pieces every trainer shares: running statistics, Adam, gradient clipping, rollout
 //! collection, GAE, and the per-sample policy-gradient loss.
 
+// Index loops mirror the maths (sample i, feature k) in the numeric kernels.
+#![allow(clippy::needless_range_loop)]
+
 use serde::{Deserialize, Serialize};
 
 use super::grad::{backward, forward, Tape};
@@ -46,7 +49,9 @@ impl RunningStats {
             let delta = bm - self.mean[k];
             let tot = self.count + n as f64;
             self.mean[k] += delta * n as f64 / tot;
-            let m2 = self.var[k] * self.count + bv * n as f64 + delta * delta * self.count * n as f64 / tot;
+            let m2 = self.var[k] * self.count
+                + bv * n as f64
+                + delta * delta * self.count * n as f64 / tot;
             self.var[k] = m2 / tot;
         }
         self.count += n as f64;
@@ -54,7 +59,10 @@ impl RunningStats {
 
     /// Standard deviations with a floor, as f32.
     pub fn std_f32(&self) -> Vec<f32> {
-        self.var.iter().map(|v| (v + 1e-8).sqrt().max(1e-4) as f32).collect()
+        self.var
+            .iter()
+            .map(|v| (v + 1e-8).sqrt().max(1e-4) as f32)
+            .collect()
     }
 
     /// Means as f32.
@@ -171,12 +179,21 @@ pub struct Rollout {
 
 /// Real-unit values of a tape.
 pub fn tape_values(net: &ActorCritic, tape: &Tape) -> Vec<f32> {
-    tape.v.iter().map(|v| v * net.value_scale + net.value_offset).collect()
+    tape.v
+        .iter()
+        .map(|v| v * net.value_scale + net.value_offset)
+        .collect()
 }
 
 /// Runs `num_steps` steps of every environment with actions sampled from `net`.
 /// `obs` holds the current observations and is advanced.
-pub fn collect(net: &ActorCritic, venv: &mut VecEnv, obs: &mut Vec<f32>, num_steps: usize, rng: &mut Rng) -> Rollout {
+pub fn collect(
+    net: &ActorCritic,
+    venv: &mut VecEnv,
+    obs: &mut Vec<f32>,
+    num_steps: usize,
+    rng: &mut Rng,
+) -> Rollout {
     let n = venv.len();
     let (d, a_dim) = (venv.obs_dim(), venv.act_dim());
     let mut r = Rollout {
@@ -197,7 +214,9 @@ pub fn collect(net: &ActorCritic, venv: &mut VecEnv, obs: &mut Vec<f32>, num_ste
             }
             r.logp.push(gaussian_logp(a, mu, &net.log_std));
         }
-        let step = venv.step(&actions).expect("action length matches the environments");
+        let step = venv
+            .step(&actions)
+            .expect("action length matches the environments");
         r.obs.extend_from_slice(obs);
         r.actions.extend_from_slice(&actions);
         r.values.extend_from_slice(&values);
@@ -246,7 +265,11 @@ pub fn gae(r: &Rollout, gamma: f64, lambda: f64) -> (Vec<f32>, Vec<f32>) {
                 next_v = r.bootstrap[i] as f64;
             }
             let nonterminal = if r.terminated[i] { 0.0 } else { 1.0 };
-            let cont = if r.terminated[i] || r.truncated[i] { 0.0 } else { 1.0 };
+            let cont = if r.terminated[i] || r.truncated[i] {
+                0.0
+            } else {
+                1.0
+            };
             let delta = r.rewards[i] as f64 + gamma * next_v * nonterminal - r.values[i] as f64;
             running[e] = delta + gamma * lambda * cont * running[e];
             adv[i] = running[e] as f32;
@@ -264,7 +287,8 @@ pub fn normalise_advantages(adv: &mut [f32]) {
     }
     let mean = adv.iter().map(|&a| a as f64).sum::<f64>() / n;
     let std = (adv.iter().map(|&a| (a as f64 - mean).powi(2)).sum::<f64>() / n).sqrt();
-    adv.iter_mut().for_each(|a| *a = ((*a as f64 - mean) / (std + 1e-8)) as f32);
+    adv.iter_mut()
+        .for_each(|a| *a = ((*a as f64 - mean) / (std + 1e-8)) as f32);
 }
 
 /// The policy surrogate.
@@ -315,11 +339,21 @@ pub struct Coefs {
 
 /// Accumulates into `grads` the gradient of
 /// `policy_loss + vf·mean((v − target)²) − ent·H` (eq. 16) over a minibatch.
-pub fn loss_and_grad(net: &ActorCritic, mb: &Minibatch, surrogate: Surrogate, coefs: &Coefs, grads: &mut ActorCritic) -> LossStats {
+pub fn loss_and_grad(
+    net: &ActorCritic,
+    mb: &Minibatch,
+    surrogate: Surrogate,
+    coefs: &Coefs,
+    grads: &mut ActorCritic,
+) -> LossStats {
     let tape = forward(net, mb.obs);
     let (n, a_dim) = (tape.n, net.act_dim);
     let inv_n = 1.0 / n as f64;
-    let var: Vec<f64> = net.log_std.iter().map(|&l| ((l as f64) * 2.0).exp()).collect();
+    let var: Vec<f64> = net
+        .log_std
+        .iter()
+        .map(|&l| ((l as f64) * 2.0).exp())
+        .collect();
     let mut dmu = vec![0.0f32; n * a_dim];
     let mut dv = vec![0.0f32; n];
     let mut dlog_std = vec![0.0f32; a_dim];
@@ -374,7 +408,14 @@ pub fn loss_and_grad(net: &ActorCritic, mb: &Minibatch, surrogate: Surrogate, co
 mod tests {
     use super::*;
 
-    fn rollout(rewards: &[f32], values: &[f32], term: &[bool], trunc: &[bool], boot: &[f32], last: f32) -> Rollout {
+    fn rollout(
+        rewards: &[f32],
+        values: &[f32],
+        term: &[bool],
+        trunc: &[bool],
+        boot: &[f32],
+        last: f32,
+    ) -> Rollout {
         Rollout {
             num_envs: 1,
             num_steps: rewards.len(),
@@ -408,7 +449,12 @@ mod tests {
         let d0 = 1.0 + g * 0.25 - 0.5;
         let want = [d0 + g * l * d1, d1, d2, d3];
         for i in 0..4 {
-            assert!((adv[i] as f64 - want[i]).abs() < 1e-5, "{i}: {} vs {}", adv[i], want[i]);
+            assert!(
+                (adv[i] as f64 - want[i]).abs() < 1e-5,
+                "{i}: {} vs {}",
+                adv[i],
+                want[i]
+            );
             assert!((ret[i] - (adv[i] + r.values[i])).abs() < 1e-6);
         }
     }
@@ -449,7 +495,12 @@ mod tests {
             };
             let mut g = net.zeros_like();
             let s = loss_and_grad(&net, &mb, Surrogate::Clipped(0.2), &coefs, &mut g);
-            let norm: f64 = g.param_slices().iter().flat_map(|s| s.iter()).map(|&x| (x as f64).powi(2)).sum();
+            let norm: f64 = g
+                .param_slices()
+                .iter()
+                .flat_map(|s| s.iter())
+                .map(|&x| (x as f64).powi(2))
+                .sum();
             (s, norm)
         };
         // ratio = 1: gradient flows, loss = −A.

@@ -235,7 +235,9 @@ impl TrainConfig {
 
     /// Rounds in the run.
     pub fn num_rounds(&self) -> usize {
-        (self.total_steps as usize).div_ceil(self.batch_size()).max(1)
+        (self.total_steps as usize)
+            .div_ceil(self.batch_size())
+            .max(1)
     }
 
     /// Checks the settings; each problem is named.

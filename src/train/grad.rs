@@ -60,7 +60,11 @@ pub fn forward(net: &ActorCritic, obs: &[f32]) -> Tape {
     }
     let ha = actor.last().unwrap_or(&z);
     let mu = layer_forward(&net.mu_head, ha, n, true);
-    let hc = if net.critic.is_some() { critic.last().unwrap_or(&z) } else { ha };
+    let hc = if net.critic.is_some() {
+        critic.last().unwrap_or(&z)
+    } else {
+        ha
+    };
     let v = layer_forward(&net.v_head, hc, n, false);
     Tape {
         n,
@@ -74,8 +78,19 @@ pub fn forward(net: &ActorCritic, obs: &[f32]) -> Tape {
 
 /// Backward through one layer: accumulates dW, db into `g` and returns dX (unless
 /// `need_dx` is false, for the first layer).
-fn layer_backward(l: &Dense, x: &[f32], dy: &[f32], n: usize, g: &mut Dense, need_dx: bool) -> Vec<f32> {
-    let mut dx = if need_dx { vec![0.0; n * l.n_in] } else { Vec::new() };
+fn layer_backward(
+    l: &Dense,
+    x: &[f32],
+    dy: &[f32],
+    n: usize,
+    g: &mut Dense,
+    need_dx: bool,
+) -> Vec<f32> {
+    let mut dx = if need_dx {
+        vec![0.0; n * l.n_in]
+    } else {
+        Vec::new()
+    };
     for b in 0..n {
         let xb = &x[b * l.n_in..(b + 1) * l.n_in];
         for o in 0..l.n_out {
@@ -100,7 +115,14 @@ fn layer_backward(l: &Dense, x: &[f32], dy: &[f32], n: usize, g: &mut Dense, nee
     dx
 }
 
-fn trunk_backward(layers: &[Dense], acts: &[Vec<f32>], z: &[f32], mut dh: Vec<f32>, n: usize, grads: &mut [Dense]) {
+fn trunk_backward(
+    layers: &[Dense],
+    acts: &[Vec<f32>],
+    z: &[f32],
+    mut dh: Vec<f32>,
+    n: usize,
+    grads: &mut [Dense],
+) {
     for i in (0..layers.len()).rev() {
         // Through tanh: d pre = d act · (1 − act²).
         for (d, a) in dh.iter_mut().zip(&acts[i]) {
@@ -114,7 +136,14 @@ fn trunk_backward(layers: &[Dense], acts: &[Vec<f32>], z: &[f32], mut dh: Vec<f3
 /// Accumulates into `grads` the gradient of a loss whose derivatives with respect to
 /// the tape's outputs are `dmu` (post-tanh mean, `n × act_dim`), `dv` (value head
 /// output, `n`) and `dlog_std` (`act_dim`).
-pub fn backward(net: &ActorCritic, tape: &Tape, dmu: &[f32], dv: &[f32], dlog_std: &[f32], grads: &mut ActorCritic) {
+pub fn backward(
+    net: &ActorCritic,
+    tape: &Tape,
+    dmu: &[f32],
+    dv: &[f32],
+    dlog_std: &[f32],
+    grads: &mut ActorCritic,
+) {
     let n = tape.n;
     let mut dmu_pre = dmu.to_vec();
     for (d, m) in dmu_pre.iter_mut().zip(&tape.mu) {
@@ -126,7 +155,14 @@ pub fn backward(net: &ActorCritic, tape: &Tape, dmu: &[f32], dv: &[f32], dlog_st
     match (&net.critic, grads.critic.as_mut()) {
         (Some(layers), Some(gc)) => {
             let hc = tape.critic.last().unwrap_or(&tape.z);
-            let dhc = layer_backward(&net.v_head, hc, dv, n, &mut grads.v_head, !layers.is_empty());
+            let dhc = layer_backward(
+                &net.v_head,
+                hc,
+                dv,
+                n,
+                &mut grads.v_head,
+                !layers.is_empty(),
+            );
             if !layers.is_empty() {
                 trunk_backward(layers, &tape.critic, &tape.z, dhc, n, gc);
             }
@@ -231,13 +267,17 @@ mod tests {
                 bump(&mut plus, eps);
                 let mut minus = net.clone();
                 bump(&mut minus, -eps);
-                let numeric = (loss(&plus, &obs, &cmu, &cv) - loss(&minus, &obs, &cmu, &cv)) / (2.0 * eps as f64);
+                let numeric = (loss(&plus, &obs, &cmu, &cv) - loss(&minus, &obs, &cmu, &cv))
+                    / (2.0 * eps as f64);
                 let err = (numeric - analytic[idx] as f64).abs() / (1.0 + numeric.abs());
                 worst = worst.max(err);
                 k += 1;
             }
             assert_eq!(k, n_params);
-            assert!(worst < 2e-3, "shared={shared}: worst relative error {worst}");
+            assert!(
+                worst < 2e-3,
+                "shared={shared}: worst relative error {worst}"
+            );
         }
     }
 
@@ -261,14 +301,20 @@ mod tests {
         let shifted = |sign: f32| {
             let mut m = net.clone();
             for (p, d) in m.param_slices_mut().into_iter().zip(t.param_slices()) {
-                p.iter_mut().zip(d).for_each(|(x, dx)| *x += sign * eps * dx);
+                p.iter_mut()
+                    .zip(d)
+                    .for_each(|(x, dx)| *x += sign * eps * dx);
             }
             forward(&m, &obs).mu
         };
         let (p, m) = (shifted(1.0), shifted(-1.0));
         for i in 0..jv.len() {
             let num = (p[i] - m[i]) / (2.0 * eps);
-            assert!((num - jv[i]).abs() < 2e-3 * (1.0 + num.abs()), "{i}: {num} vs {}", jv[i]);
+            assert!(
+                (num - jv[i]).abs() < 2e-3 * (1.0 + num.abs()),
+                "{i}: {num} vs {}",
+                jv[i]
+            );
         }
     }
 }

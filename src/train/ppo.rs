@@ -3,20 +3,51 @@
 //! learning rate and the clip range decaying linearly (eqs. 20, 21) when those tricks
 //! are on.
 
-use super::common::{clip_grad_norm, loss_and_grad, normalise_advantages, Coefs, LossStats, Minibatch, Rollout, Surrogate};
+use super::common::{
+    clip_grad_norm, loss_and_grad, normalise_advantages, Coefs, LossStats, Minibatch, Rollout,
+    Surrogate,
+};
 use super::run::TrainerState;
 
 /// One PPO update on a round. `targets` are value targets in the value head's units;
 /// `frac` is the remaining fraction of training (1 → 0) for the schedules.
-pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], frac: f64) -> LossStats {
+pub fn update(
+    st: &mut TrainerState,
+    r: &Rollout,
+    adv: &[f32],
+    targets: &[f32],
+    frac: f64,
+) -> LossStats {
     let cfg = st.cfg.clone();
-    let lr = if cfg.tricks.lr_decay { cfg.lr * frac } else { cfg.lr };
-    let clip = if cfg.tricks.clip_decay { cfg.clip * frac } else { cfg.clip };
+    let lr = if cfg.tricks.lr_decay {
+        cfg.lr * frac
+    } else {
+        cfg.lr
+    };
+    let clip = if cfg.tricks.clip_decay {
+        cfg.clip * frac
+    } else {
+        cfg.clip
+    };
     let coefs = Coefs {
         vf: cfg.vf_coef,
-        ent: if cfg.tricks.entropy { cfg.ent_coef } else { 0.0 },
+        ent: if cfg.tricks.entropy {
+            cfg.ent_coef
+        } else {
+            0.0
+        },
     };
-    minibatch_epochs(st, r, adv, targets, Surrogate::Clipped(clip), &coefs, cfg.epochs, cfg.minibatch_size, lr)
+    minibatch_epochs(
+        st,
+        r,
+        adv,
+        targets,
+        Surrogate::Clipped(clip),
+        &coefs,
+        cfg.epochs,
+        cfg.minibatch_size,
+        lr,
+    )
 }
 
 /// Epochs of shuffled minibatch gradient steps; shared by PPO and A2C (which uses one
@@ -64,8 +95,12 @@ pub fn minibatch_epochs(
             let mut grads = st.net.zeros_like();
             let s = loss_and_grad(&st.net, &mb, surrogate, coefs, &mut grads);
             clip_grad_norm(&mut grads, st.cfg.max_grad_norm);
-            st.adam.step(st.net.param_slices_mut(), grads.param_slices(), lr);
-            st.net.log_std.iter_mut().for_each(|l| *l = l.clamp(-5.0, 0.5));
+            st.adam
+                .step(st.net.param_slices_mut(), grads.param_slices(), lr);
+            st.net
+                .log_std
+                .iter_mut()
+                .for_each(|l| *l = l.clamp(-5.0, 0.5));
             total.policy_loss += s.policy_loss;
             total.value_loss += s.value_loss;
             total.entropy += s.entropy;

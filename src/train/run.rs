@@ -105,7 +105,8 @@ impl Metrics {
 
 /// The scenario of `cfg` with its reward and observation.
 pub fn base_scenario(cfg: &TrainConfig) -> Result<Scenario> {
-    let mut sc = Scenario::by_name(&cfg.scenario).with_context(|| format!("unknown scenario `{}`", cfg.scenario))?;
+    let mut sc = Scenario::by_name(&cfg.scenario)
+        .with_context(|| format!("unknown scenario `{}`", cfg.scenario))?;
     sc.reward = cfg.reward;
     sc.observation = cfg.observation;
     Ok(sc)
@@ -146,7 +147,13 @@ impl TrainerState {
             hidden: cfg.hidden.clone(),
             shared: cfg.tricks.shared_trunk,
         };
-        let mut net = ActorCritic::new(base.obs_dim(), base.act_dim(), &shape, cfg.tricks.orthogonal_init, &mut init_rng);
+        let mut net = ActorCritic::new(
+            base.obs_dim(),
+            base.act_dim(),
+            &shape,
+            cfg.tricks.orthogonal_init,
+            &mut init_rng,
+        );
         net.log_std.iter_mut().for_each(|l| *l = cfg.init_log_std);
         let adam = Adam::new(&net.param_slices());
         Ok(TrainerState {
@@ -178,7 +185,13 @@ impl TrainerState {
             self.net.obs_mean = self.obs_stats.mean_f32();
             self.net.obs_std = self.obs_stats.std_f32();
         }
-        let rollout = collect(&self.net, &mut self.venv, &mut self.obs, cfg.num_steps, &mut self.rng);
+        let rollout = collect(
+            &self.net,
+            &mut self.venv,
+            &mut self.obs,
+            cfg.num_steps,
+            &mut self.rng,
+        );
         let (adv, ret) = gae(&rollout, cfg.gamma, cfg.gae_lambda);
         let targets: Vec<f32> = if cfg.tricks.value_norm {
             self.ret_stats.update(&ret);
@@ -214,10 +227,20 @@ impl TrainerState {
             approx_kl: stats.approx_kl,
             clipfrac: stats.clipfrac,
             episodic_return: mean(&|e| e.ret),
-            success_rate: mean(&|e| if e.outcome == Outcome::Success { 1.0 } else { 0.0 }),
+            success_rate: mean(&|e| {
+                if e.outcome == Outcome::Success {
+                    1.0
+                } else {
+                    0.0
+                }
+            }),
             eval_success_local: None,
             eval_success_wide: None,
-            learning_rate: if cfg.tricks.lr_decay { cfg.lr * frac } else { cfg.lr },
+            learning_rate: if cfg.tricks.lr_decay {
+                cfg.lr * frac
+            } else {
+                cfg.lr
+            },
             sps: cfg.batch_size() as f64 / dt.max(1e-9),
             wall_time_s: self.wall_time_s,
         }
@@ -235,7 +258,12 @@ impl TrainerState {
 }
 
 /// Evaluates a network deterministically on `n` local + `n` wide situations from `seed`.
-pub fn evaluate_net(cfg: &TrainConfig, net: &ActorCritic, n: usize, seed: u64) -> Result<EvalReport> {
+pub fn evaluate_net(
+    cfg: &TrainConfig,
+    net: &ActorCritic,
+    n: usize,
+    seed: u64,
+) -> Result<EvalReport> {
     let sc = base_scenario(cfg)?;
     let sets = eval_sets(&sc, n, seed);
     Ok(evaluate(&sc, net, &sets, cfg.algorithm.as_str(), seed)?)
@@ -276,6 +304,17 @@ pub fn load_checkpoint(path: &Path) -> Result<TrainerState> {
 /// Runs (or resumes) training in `dir` until the config's step budget; `progress`
 /// prints a line every few seconds. Returns the final state.
 pub fn train(state: TrainerState, dir: &Path, progress: bool) -> Result<TrainerState> {
+    train_until(state, dir, progress, None)
+}
+
+/// As [`train`], but stops (with a checkpoint) after round `stop_at` if given, e.g. to
+/// split a long run across sessions; `--resume` continues it exactly.
+pub fn train_until(
+    state: TrainerState,
+    dir: &Path,
+    progress: bool,
+    stop_at: Option<usize>,
+) -> Result<TrainerState> {
     let mut state = state;
     let run = RunDir(dir.to_path_buf());
     std::fs::create_dir_all(dir)?;
@@ -284,22 +323,33 @@ pub fn train(state: TrainerState, dir: &Path, progress: bool) -> Result<TrainerS
     if fresh {
         std::fs::write(run.metrics(), format!("{CSV_HEADER}\n"))?;
     }
-    let mut csv = std::fs::OpenOptions::new().append(true).open(run.metrics())?;
+    let mut csv = std::fs::OpenOptions::new()
+        .append(true)
+        .open(run.metrics())?;
     let mut last_print = Instant::now();
     let rounds = state.cfg.num_rounds();
-    while !state.finished() {
+    while !state.finished() && stop_at.is_none_or(|r| state.round < r) {
         let mut m = state.round();
         let cfg = &state.cfg;
-        let eval_now = cfg.eval_every > 0 && (state.round % cfg.eval_every == 0 || state.finished());
+        let eval_now =
+            cfg.eval_every > 0 && (state.round.is_multiple_of(cfg.eval_every) || state.finished());
         if eval_now && cfg.eval_episodes > 0 {
-            let report = evaluate_net(cfg, &state.export_net(), cfg.eval_episodes, TRAINING_EVAL_SEED)?;
+            let report = evaluate_net(
+                cfg,
+                &state.export_net(),
+                cfg.eval_episodes,
+                TRAINING_EVAL_SEED,
+            )?;
             m.eval_success_local = report.set("local").map(|s| s.success_rate);
             m.eval_success_wide = report.set("wide").map(|s| s.success_rate);
         }
         writeln!(csv, "{}", m.csv())?;
         if progress && (last_print.elapsed().as_secs_f64() > 5.0 || state.finished() || eval_now) {
             last_print = Instant::now();
-            let pct = |x: Option<f64>| x.map(|v| format!("{:.1}%", 100.0 * v)).unwrap_or_else(|| "-".into());
+            let pct = |x: Option<f64>| {
+                x.map(|v| format!("{:.1}%", 100.0 * v))
+                    .unwrap_or_else(|| "-".into())
+            };
             eprintln!(
                 "[{} {} seed {}] round {}/{} step {} | {:.0} steps/s | return {} | train success {} | eval local {} wide {} | kl {:.4}",
                 cfg.algorithm.as_str(),
@@ -316,7 +366,7 @@ pub fn train(state: TrainerState, dir: &Path, progress: bool) -> Result<TrainerS
                 m.approx_kl
             );
         }
-        if cfg.checkpoint_every > 0 && state.round % cfg.checkpoint_every == 0 {
+        if cfg.checkpoint_every > 0 && state.round.is_multiple_of(cfg.checkpoint_every) {
             save_checkpoint(&state, &run.checkpoint())?;
         }
     }

@@ -8,8 +8,8 @@
 //! Jᵀ(·) by one backward pass) plus 2·v on the log-σ block, plus damping.
 
 use super::common::{
-    clip_grad_norm, gaussian_entropy, gaussian_logp, loss_and_grad, normalise_advantages, Coefs, LossStats, Minibatch,
-    Rollout, Surrogate,
+    clip_grad_norm, gaussian_entropy, gaussian_logp, loss_and_grad, normalise_advantages, Coefs,
+    LossStats, Minibatch, Rollout, Surrogate,
 };
 use super::grad::{backward, forward, jvp_mean, Tape};
 use super::run::TrainerState;
@@ -37,7 +37,11 @@ pub fn fisher_vector_product(net: &ActorCritic, tape: &Tape, v: &[f32]) -> Vec<f
     let n = tape.n as f32;
     let a_dim = net.act_dim;
     let inv_var: Vec<f32> = net.log_std.iter().map(|l| (-2.0 * l).exp()).collect();
-    let u: Vec<f32> = jv.iter().enumerate().map(|(i, x)| x * inv_var[i % a_dim] / n).collect();
+    let u: Vec<f32> = jv
+        .iter()
+        .enumerate()
+        .map(|(i, x)| x * inv_var[i % a_dim] / n)
+        .collect();
     let mut g = net.zeros_like();
     backward(net, tape, &u, &vec![0.0; tape.n], &vec![0.0; a_dim], &mut g);
     let mut fv = policy_vector(&g);
@@ -94,9 +98,19 @@ fn conjugate_gradient(fvp: impl Fn(&[f32]) -> Vec<f32>, g: &[f32], iters: usize)
 }
 
 /// One TRPO update on a round.
-pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], frac: f64) -> LossStats {
+pub fn update(
+    st: &mut TrainerState,
+    r: &Rollout,
+    adv: &[f32],
+    targets: &[f32],
+    frac: f64,
+) -> LossStats {
     let cfg = st.cfg.clone();
-    let ent = if cfg.tricks.entropy { cfg.ent_coef } else { 0.0 };
+    let ent = if cfg.tricks.entropy {
+        cfg.ent_coef
+    } else {
+        0.0
+    };
     let a_dim = st.net.act_dim;
     let mut a = adv.to_vec();
     if cfg.tricks.adv_norm {
@@ -107,12 +121,22 @@ pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], 
     let mu_old = tape.mu.clone();
     let ls_old = st.net.log_std.clone();
     let logp_old: Vec<f64> = (0..n)
-        .map(|i| gaussian_logp(&r.actions[i * a_dim..(i + 1) * a_dim], &mu_old[i * a_dim..(i + 1) * a_dim], &ls_old))
+        .map(|i| {
+            gaussian_logp(
+                &r.actions[i * a_dim..(i + 1) * a_dim],
+                &mu_old[i * a_dim..(i + 1) * a_dim],
+                &ls_old,
+            )
+        })
         .collect();
     let surrogate = |net: &ActorCritic, mu: &[f32]| -> f64 {
         let mut s = 0.0;
         for i in 0..n {
-            let lp = gaussian_logp(&r.actions[i * a_dim..(i + 1) * a_dim], &mu[i * a_dim..(i + 1) * a_dim], &net.log_std);
+            let lp = gaussian_logp(
+                &r.actions[i * a_dim..(i + 1) * a_dim],
+                &mu[i * a_dim..(i + 1) * a_dim],
+                &net.log_std,
+            );
             s += (lp - logp_old[i]).exp() * a[i] as f64;
         }
         s / n as f64 + ent * gaussian_entropy(&net.log_std)
@@ -128,7 +152,13 @@ pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], 
         adv: &a,
         targets: &zero_targets,
     };
-    let mut stats = loss_and_grad(&st.net, &mb, Surrogate::Vanilla, &Coefs { vf: 0.0, ent }, &mut grads);
+    let mut stats = loss_and_grad(
+        &st.net,
+        &mb,
+        Surrogate::Vanilla,
+        &Coefs { vf: 0.0, ent },
+        &mut grads,
+    );
     let g: Vec<f32> = policy_vector(&grads).iter().map(|x| -x).collect();
 
     let damping = cfg.trpo.damping as f32;
@@ -138,7 +168,7 @@ pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], 
         f.iter_mut().zip(v).for_each(|(f, v)| *f += damping * v);
         f
     };
-    let x = conjugate_gradient(&fvp, &g, cfg.trpo.cg_iters);
+    let x = conjugate_gradient(fvp, &g, cfg.trpo.cg_iters);
     let xfx = dotf(&x, &fvp(&x)).max(1e-12);
     let scale = (2.0 * cfg.trpo.max_kl / xfx).sqrt();
     let theta_old = policy_vector(&st.net);
@@ -147,7 +177,11 @@ pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], 
     let mut kl_final = 0.0;
     for k in 0..cfg.trpo.backtracks {
         let step = scale * 0.5f64.powi(k as i32);
-        let theta: Vec<f32> = theta_old.iter().zip(&x).map(|(t, x)| t + (step * *x as f64) as f32).collect();
+        let theta: Vec<f32> = theta_old
+            .iter()
+            .zip(&x)
+            .map(|(t, x)| t + (step * *x as f64) as f32)
+            .collect();
         let mut cand = st.net.clone();
         set_policy_vector(&mut cand, &theta);
         let mu_new = forward(&cand, &r.obs).mu;
@@ -162,10 +196,17 @@ pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], 
     if !accepted {
         tracing::debug!("trpo: line search found no acceptable step");
     }
-    st.net.log_std.iter_mut().for_each(|l| *l = l.clamp(-5.0, 0.5));
+    st.net
+        .log_std
+        .iter_mut()
+        .for_each(|l| *l = l.clamp(-5.0, 0.5));
 
     // Critic: Adam on the value loss only (zero advantages give zero policy gradient).
-    let lr = if cfg.tricks.lr_decay { cfg.lr * frac } else { cfg.lr };
+    let lr = if cfg.tricks.lr_decay {
+        cfg.lr * frac
+    } else {
+        cfg.lr
+    };
     let d = st.net.obs_dim;
     let mut idx: Vec<usize> = (0..n).collect();
     let mut value_loss = 0.0;
@@ -173,8 +214,14 @@ pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], 
     for _ in 0..cfg.trpo.vf_epochs {
         st.rng.shuffle(&mut idx);
         for chunk in idx.chunks(cfg.minibatch_size.min(n)) {
-            let obs: Vec<f32> = chunk.iter().flat_map(|&i| r.obs[i * d..(i + 1) * d].iter().copied()).collect();
-            let acts: Vec<f32> = chunk.iter().flat_map(|&i| r.actions[i * a_dim..(i + 1) * a_dim].iter().copied()).collect();
+            let obs: Vec<f32> = chunk
+                .iter()
+                .flat_map(|&i| r.obs[i * d..(i + 1) * d].iter().copied())
+                .collect();
+            let acts: Vec<f32> = chunk
+                .iter()
+                .flat_map(|&i| r.actions[i * a_dim..(i + 1) * a_dim].iter().copied())
+                .collect();
             let t: Vec<f32> = chunk.iter().map(|&i| targets[i]).collect();
             let zeros = vec![0.0f32; chunk.len()];
             let lp = vec![0.0f64; chunk.len()];
@@ -186,13 +233,23 @@ pub fn update(st: &mut TrainerState, r: &Rollout, adv: &[f32], targets: &[f32], 
                 targets: &t,
             };
             let mut g = st.net.zeros_like();
-            let s = loss_and_grad(&st.net, &mb, Surrogate::Vanilla, &Coefs { vf: cfg.vf_coef, ent: 0.0 }, &mut g);
+            let s = loss_and_grad(
+                &st.net,
+                &mb,
+                Surrogate::Vanilla,
+                &Coefs {
+                    vf: cfg.vf_coef,
+                    ent: 0.0,
+                },
+                &mut g,
+            );
             // Only the critic moves: clear every policy gradient.
             for p in g.policy_slices_mut() {
                 p.fill(0.0);
             }
             clip_grad_norm(&mut g, cfg.max_grad_norm);
-            st.adam.step(st.net.param_slices_mut(), g.param_slices(), lr);
+            st.adam
+                .step(st.net.param_slices_mut(), g.param_slices(), lr);
             value_loss += s.value_loss;
             count += 1.0;
         }
@@ -236,15 +293,26 @@ mod tests {
             let eps = 1e-2;
             let numeric = (kl_along(&v, eps) + kl_along(&v, -eps)) / (eps as f64).powi(2);
             let rel = (vfv - numeric).abs() / numeric.abs();
-            assert!(rel < 5e-3, "trial {trial}: vᵀFv {vfv} vs numeric {numeric} (rel {rel})");
+            assert!(
+                rel < 5e-3,
+                "trial {trial}: vᵀFv {vfv} vs numeric {numeric} (rel {rel})"
+            );
         }
     }
 
     #[test]
     fn conjugate_gradient_solves_a_small_spd_system() {
         let a = [[4.0f32, 1.0], [1.0, 3.0]];
-        let fvp = |v: &[f32]| vec![a[0][0] * v[0] + a[0][1] * v[1], a[1][0] * v[0] + a[1][1] * v[1]];
+        let fvp = |v: &[f32]| {
+            vec![
+                a[0][0] * v[0] + a[0][1] * v[1],
+                a[1][0] * v[0] + a[1][1] * v[1],
+            ]
+        };
         let x = conjugate_gradient(fvp, &[1.0, 2.0], 10);
-        assert!((x[0] - 1.0 / 11.0).abs() < 1e-5 && (x[1] - 7.0 / 11.0).abs() < 1e-5, "{x:?}");
+        assert!(
+            (x[0] - 1.0 / 11.0).abs() < 1e-5 && (x[1] - 7.0 / 11.0).abs() < 1e-5,
+            "{x:?}"
+        );
     }
 }

@@ -87,3 +87,24 @@ pub fn python() -> std::path::PathBuf {
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/venv/bin/python")
         })
 }
+
+/// Discounted (γ = 0.995) return of a deterministic plan with `controller`.
+pub fn discounted_plan_return(
+    sc: &Scenario,
+    situation: &Situation,
+    controller: &dyn sead_planner::planner::Controller,
+) -> f64 {
+    let mut env = Env::new(sc.clone()).unwrap();
+    let (mut obs, _) = env.reset_to(situation).unwrap();
+    let mut steps = Vec::new();
+    loop {
+        let a = controller.act(&env, &obs).unwrap();
+        let r = env.step(&a).unwrap();
+        obs = r.obs.clone();
+        let done = r.terminated || r.truncated;
+        steps.push(r);
+        if done {
+            return discounted(&steps, 0.995);
+        }
+    }
+}

@@ -3,3 +3,4 @@
 mod helpers;
 mod policy;
 mod sim;
+mod train;

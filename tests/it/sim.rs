@@ -441,7 +441,7 @@ fn loiter(sc: &Scenario, st: &State, dist: &[f64]) -> Vec<f32> {
             let toward = heading(p, s);
             if d > dist[i] + 0.05 {
                 (toward, ((d - dist[i]) * 250.0).min(250.0))
-            } else if st.step % 2 == 0 {
+            } else if st.step.is_multiple_of(2) {
                 (toward, 12.5)
             } else {
                 (toward + PI, 12.5)

@@ -1,0 +1,157 @@
+//! The trainers end to end, on budgets small enough for CI.
+
+use sead_planner::eval::{eval_sets, evaluate};
+use sead_planner::planner::plan;
+use sead_planner::policy::contract::PolicyMeta;
+use sead_planner::policy::export::to_onnx;
+use sead_planner::policy::OnnxPolicy;
+use sead_planner::sim::Situation;
+use sead_planner::train::config::TrainRandomisation;
+use sead_planner::train::run::{base_scenario, evaluate_net, load_checkpoint, train, train_until};
+use sead_planner::train::{Algorithm, TrainConfig, TrainerState};
+
+use crate::helpers::{discounted_plan_return, ort_env};
+
+fn easy(algorithm: Algorithm, steps: u64) -> TrainConfig {
+    let mut c = TrainConfig::for_algorithm(algorithm);
+    c.scenario = "fighter-jammer".into();
+    c.randomisation = TrainRandomisation::None;
+    c.total_steps = steps;
+    c.eval_every = 0;
+    c.checkpoint_every = 0;
+    c
+}
+
+fn bits(st: &TrainerState) -> Vec<u32> {
+    st.net
+        .param_slices()
+        .concat()
+        .iter()
+        .map(|x| x.to_bits())
+        .collect()
+}
+
+#[test]
+fn a_short_ppo_run_learns_exports_and_matches_through_ort() {
+    let cfg = easy(Algorithm::Ppo, 40_960);
+    let dir = tempfile::tempdir().unwrap();
+    let before = TrainerState::new(cfg.clone()).unwrap();
+    let sc = base_scenario(&cfg).unwrap();
+    let nominal = Situation::nominal(&sc);
+    let ret_before = discounted_plan_return(&sc, &nominal, &before.export_net());
+    let after = train(before, dir.path(), false).unwrap();
+    let net = after.export_net();
+    let ret_after = discounted_plan_return(&sc, &nominal, &net);
+    assert!(
+        ret_after > ret_before + 0.1,
+        "deterministic return on the nominal start: {ret_before:.3} before, {ret_after:.3} after"
+    );
+    // Metrics were written under CleanRL's names, one row per round.
+    let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
+    assert!(csv.starts_with(
+        "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl"
+    ));
+    assert_eq!(csv.lines().count(), 1 + cfg.num_rounds());
+
+    // Export and load back through ort: the same actions as the trainer's forward pass.
+    let meta = PolicyMeta::for_scenario(&sc, "smoke", "ppo");
+    let policy = OnnxPolicy::from_bytes(ort_env(), &to_onnx(&net, &meta), "smoke", 1).unwrap();
+    let report = evaluate(&sc, &net, &eval_sets(&sc, 20, 7), "rust", 7).unwrap();
+    let mut obs = Vec::new();
+    let mut env = sead_planner::sim::Env::new(sc.clone()).unwrap();
+    for i in 0..64 {
+        obs.extend(env.reset(Some(i)).0);
+    }
+    let (a_ort, v_ort) = policy.infer(&obs).unwrap();
+    let reference = net.forward(&obs);
+    let da = a_ort
+        .iter()
+        .zip(&reference.action)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    let dv = v_ort
+        .iter()
+        .zip(&reference.value)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(da <= 1e-5 && dv <= 1e-4, "|Δaction| {da}, |Δvalue| {dv}");
+    // And whole plans agree step for step.
+    let p_rust = plan(&sc, &nominal, &net).unwrap();
+    let p_ort = plan(&sc, &nominal, &policy).unwrap();
+    assert_eq!(p_rust.outcome, p_ort.outcome);
+    assert_eq!(p_rust.steps, p_ort.steps);
+    assert_eq!(report.sets.len(), 4);
+}
+
+#[test]
+fn training_is_bit_identical_for_a_seed_and_resumes_exactly() {
+    let cfg = easy(Algorithm::Ppo, 8 * 1024);
+    let (d1, d2, d3) = (
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+    );
+    let a = train(TrainerState::new(cfg.clone()).unwrap(), d1.path(), false).unwrap();
+    let b = train(TrainerState::new(cfg.clone()).unwrap(), d2.path(), false).unwrap();
+    assert_eq!(bits(&a), bits(&b), "same seed, same network bit for bit");
+    let strip = |s: String| {
+        s.lines()
+            .map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
+    let m1 = strip(std::fs::read_to_string(d1.path().join("metrics.csv")).unwrap());
+    let m2 = strip(std::fs::read_to_string(d2.path().join("metrics.csv")).unwrap());
+    assert_eq!(m1, m2, "same metrics (wall-clock columns aside)");
+
+    // Stop after half the rounds, checkpoint, resume: identical to the straight run.
+    let first = train_until(
+        TrainerState::new(cfg.clone()).unwrap(),
+        d3.path(),
+        false,
+        Some(4),
+    )
+    .unwrap();
+    assert_eq!(first.round, 4);
+    let resumed = load_checkpoint(&d3.path().join("checkpoint.json")).unwrap();
+    assert_eq!(resumed.round, 4);
+    let done = train(resumed, d3.path(), false).unwrap();
+    assert_eq!(bits(&done), bits(&a), "resume continues exactly");
+
+    let mut other = cfg.clone();
+    other.seed = 2;
+    let c = train(TrainerState::new(other).unwrap(), d2.path(), false).unwrap();
+    assert_ne!(bits(&c), bits(&a));
+}
+
+#[test]
+fn a2c_and_trpo_run_and_stay_finite() {
+    for alg in [Algorithm::A2c, Algorithm::Trpo] {
+        let cfg = easy(alg, 4 * 1024);
+        let dir = tempfile::tempdir().unwrap();
+        let st = train(TrainerState::new(cfg.clone()).unwrap(), dir.path(), false).unwrap();
+        assert!(
+            st.net.param_slices().concat().iter().all(|x| x.is_finite()),
+            "{alg:?}"
+        );
+        let before = TrainerState::new(cfg.clone()).unwrap();
+        assert_ne!(bits(&st), bits(&before), "{alg:?} changed the network");
+        let r = evaluate_net(&cfg, &st.export_net(), 5, 1).unwrap();
+        assert_eq!(r.set("local").unwrap().episodes, 5);
+    }
+}
+
+#[test]
+fn config_files_parse_with_defaults_and_reject_unknown_fields() {
+    let c: TrainConfig =
+        toml::from_str("algorithm = \"trpo\"\nseed = 9\n[tricks]\nshared_trunk = false\n").unwrap();
+    assert_eq!(c.algorithm, Algorithm::Trpo);
+    assert_eq!(c.seed, 9);
+    assert_eq!(c.gamma, 0.995);
+    assert_eq!(c.minibatch_size, 64);
+    assert!(toml::from_str::<TrainConfig>("learning_rate = 1.0").is_err());
+    let bad = TrainConfig {
+        algorithm: Algorithm::Trpo,
+        ..TrainConfig::default()
+    };
+    assert!(bad.validate().unwrap_err().contains("shared_trunk"));
+}
