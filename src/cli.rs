@@ -136,7 +136,8 @@ pub struct SimulateArgs {
     /// Seed for `--randomise`.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// `scripted`, or the path of an ONNX policy; default `models/<scenario>.onnx`.
+    /// `scripted`, the path of an ONNX policy, or a trainer's `policy.json` /
+    /// `checkpoint.json`; default `models/<scenario>.onnx`.
     #[arg(long)]
     pub policy: Option<String>,
     /// Step cap (default the scenario's 1000).
@@ -233,8 +234,12 @@ fn simulate(args: SimulateArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| format!("models/{}.onnx", scenario.name));
     let onnx;
+    let rust_net;
     let (controller, label): (&dyn Controller, String) = if policy_arg == "scripted" {
         (&Scripted, "scripted tactic".into())
+    } else if policy_arg.ends_with(".json") {
+        rust_net = load_rust_net(Path::new(&policy_arg))?;
+        (&rust_net, format!("Rust network ({policy_arg})"))
     } else {
         let path = PathBuf::from(&policy_arg);
         if !path.is_file() {
@@ -263,6 +268,22 @@ fn simulate(args: SimulateArgs) -> Result<()> {
         print_summary(&scenario, &situation, &plan, &label);
     }
     Ok(())
+}
+
+/// A trainer's `policy.json` (the network) or `checkpoint.json` (a whole run state).
+fn load_rust_net(path: &Path) -> Result<crate::policy::ActorCritic> {
+    let text = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    if let Ok(net) = serde_json::from_slice::<crate::policy::ActorCritic>(&text) {
+        return Ok(net);
+    }
+    #[cfg(feature = "train")]
+    if let Ok(state) = serde_json::from_slice::<crate::train::TrainerState>(&text) {
+        return Ok(state.export_net());
+    }
+    bail!(
+        "{} is neither a policy.json nor a checkpoint.json",
+        path.display()
+    )
 }
 
 fn print_summary(scenario: &Scenario, situation: &Situation, plan: &Plan, label: &str) {

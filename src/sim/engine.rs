@@ -559,7 +559,7 @@ impl Env {
             e.time_s = time_s;
         }
 
-        let new_potential = if terminated { 0.0 } else { potential(sc, st) };
+        let new_potential = potential(sc, st);
         let reward = step_reward(sc, st, outcome.as_ref(), self.potential, new_potential);
         self.potential = new_potential;
         self.done = terminated || truncated;

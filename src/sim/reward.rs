@@ -6,11 +6,18 @@
 //!   (eq. 13: x_f + y_f + x_j + y_j − x_s − y_s − 0.1; eq. 22: x_f + y_f − x_d − y_d + 0.8).
 //!   That term is positive in large parts of the map, so loitering there can be worth
 //!   more than finishing; the tests record this rather than hide it.
-//! * `shaped` (default) — +1 on success, −1 on failure, potential-based shaping
-//!   F = γ·Φ(s') − Φ(s) (Ng et al. 1999, Φ = 0 at termination) toward each live UAV's
-//!   current ring around the nearest live SAM ([`shaping_ring`]), and a step cost, so that the
-//!   discounted shaping telescopes to −Φ(s₀) + γᵀΦ(s_T) whatever the path and
-//!   finishing quickly is optimal.
+//! * `shaped` (default) — +1 on success, −1 on failure, a step cost, and
+//!   potential-based shaping F = Φ(s') − Φ(s) (Ng et al. 1999). Φ is minus the
+//!   distance of each live UAV to its current ring around the nearest live SAM
+//!   ([`shaping_ring`]), plus a bonus per phase of the tactic reached (SAM jammed;
+//!   fighters staged; SAM reloading), so that advancing the tactic never lowers Φ.
+//!   The shaping telescopes to Φ(s_T) − Φ(s₀) on every path, so it can never be worth
+//!   more than |Φ| (< 2) in total; finishing is worth +1 on top and the step cost makes
+//!   loitering strictly worse. Two choices, both measured on this environment: the
+//!   undiscounted difference (not γΦ(s') − Φ(s)), because with Φ < 0 the discounted
+//!   form pays (1 − γ)|Φ| per step for holding still, more than the step cost, and the
+//!   trained decoy policy learned to crawl; and Φ is not reset at termination, so
+//!   that failing far from the rings earns no bonus.
 
 use serde::{Deserialize, Serialize};
 
@@ -27,9 +34,8 @@ pub enum RewardKind {
     Shaped,
 }
 
-/// Discount used inside the shaping term; equal to the trainers' γ (paper Table 5) so
-/// that shaping leaves the optimal policy unchanged.
-pub const SHAPING_GAMMA: f64 = 0.995;
+/// Bonus added to Φ for each phase of the tactic reached (see [`potential`]).
+pub const PHASE_BONUS: f64 = 0.15;
 /// Cost paid every step under `shaped`.
 pub const STEP_COST: f64 = 0.001;
 
@@ -61,12 +67,24 @@ pub fn engagement_ring(
 }
 
 /// Width of the staging ring just outside a SAM's range, km.
-pub const STAGING_WIDTH_KM: f64 = 3.0;
+pub const STAGING_WIDTH_KM: f64 = 2.0;
+
+/// Whether every live fighter is within its staging ring of SAM `sam` (or closer).
+pub fn fighters_staged(scenario: &Scenario, state: &State, sam: usize) -> bool {
+    let s = &state.sams[sam];
+    let limit = scenario.sams[sam].range_km + STAGING_WIDTH_KM + 0.5;
+    state
+        .uavs
+        .iter()
+        .zip(&scenario.uavs)
+        .all(|(u, us)| us.role != UavRole::Fighter || !u.alive || (u.pos - s.pos).norm() <= limit)
+}
 
 /// The ring a UAV is drawn toward by the shaping potential in the current state: the
 /// tactic of `sead-model.md` as geometry. A fighter stages just outside the SAM's
 /// (unjammed) range until the SAM is jammed or reloading, then its attack ring; a
-/// jammer its jam ring; a decoy stages until every fighter is staged, then goes in.
+/// jammer the middle of its jam ring (2 km outside the jammed range to 4 km inside its
+/// jam range), so that jamming holds while the fighter runs in; a decoy stages until every fighter is staged, then goes in.
 /// Φ stays a function of the state, so the shaping stays potential-based.
 pub fn shaping_ring(scenario: &Scenario, state: &State, uav: usize, sam: usize) -> (f64, f64) {
     let spec = &scenario.uavs[uav];
@@ -80,25 +98,39 @@ pub fn shaping_ring(scenario: &Scenario, state: &State, uav: usize, sam: usize) 
         UavRole::Fighter if scenario.has_jammer() && !s.jammed => staging,
         UavRole::Fighter if !scenario.has_jammer() && s.cooldown == 0 => staging,
         UavRole::Decoy => {
-            let fighters_staged = state.uavs.iter().zip(&scenario.uavs).all(|(u, us)| {
-                us.role != UavRole::Fighter || !u.alive || (u.pos - s.pos).norm() <= staging.1 + 0.5
-            });
-            if fighters_staged {
+            if fighters_staged(scenario, state, sam) {
                 (0.0, sam_spec.range_km)
             } else {
                 staging
             }
         }
+        // Well inside the jam range, so that jamming does not flicker on and off
+        // while the fighter runs in, and outside the jammed range.
+        UavRole::Jammer => (sam_spec.jammed_range_km + 2.0, spec.range_km - 4.0),
         role => engagement_ring(scenario, role, spec.range_km, sam),
     }
 }
 
 /// Shaping potential Φ(s) = −Σ over live UAVs of their distance to their
-/// [`shaping_ring`] around the nearest live SAM, divided by the map size. Zero once no
-/// SAM lives.
+/// [`shaping_ring`] around the nearest live SAM, divided by the map size, plus
+/// [`PHASE_BONUS`] for every live SAM that is jammed or reloading and, in a scenario
+/// with decoys, for every live SAM whose fighters are all staged. Zero once no SAM
+/// lives.
 pub fn potential(scenario: &Scenario, state: &State) -> f64 {
     let l = scenario.map_size_km;
     let mut phi = 0.0;
+    let has_decoy = scenario.uavs.iter().any(|u| u.role == UavRole::Decoy);
+    for (j, s) in state.sams.iter().enumerate() {
+        if !s.alive {
+            continue;
+        }
+        if s.jammed || s.cooldown > 0 {
+            phi += PHASE_BONUS;
+        }
+        if has_decoy && fighters_staged(scenario, state, j) {
+            phi += PHASE_BONUS;
+        }
+    }
     for (i, u) in state.uavs.iter().enumerate() {
         if !u.alive {
             continue;
@@ -119,7 +151,7 @@ pub fn potential(scenario: &Scenario, state: &State) -> f64 {
 }
 
 /// The reward of one transition. `phi_old` / `phi_new` are the potentials before and
-/// after (`phi_new` = 0 at termination).
+/// after.
 pub fn step_reward(
     scenario: &Scenario,
     state: &State,
@@ -133,9 +165,7 @@ pub fn step_reward(
         _ => None,
     };
     match scenario.reward {
-        RewardKind::Shaped => {
-            terminal.unwrap_or(0.0) + SHAPING_GAMMA * phi_new - phi_old - STEP_COST
-        }
+        RewardKind::Shaped => terminal.unwrap_or(0.0) + phi_new - phi_old - STEP_COST,
         RewardKind::Paper => terminal.unwrap_or_else(|| paper_shaping(scenario, state)),
     }
 }

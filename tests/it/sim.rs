@@ -7,7 +7,6 @@ use proptest::prelude::*;
 use sead_planner::rng::Rng;
 use sead_planner::sim::{
     randomise::{is_fair_start, sample_situation},
-    reward::SHAPING_GAMMA,
     Env, EventKind, Failure, Outcome, Randomisation, RewardKind, Scenario, Situation, State,
     VecEnv,
 };
@@ -229,8 +228,9 @@ fn losing_the_jammer_fails() {
         })
     );
     assert!(r.terminated && !r.truncated);
-    // Shaped reward at termination: −1, Φ(terminal) = 0, minus Φ(s) and the step cost.
-    assert!((r.reward - (-1.0 - phi0 - 0.001)).abs() < 1e-12);
+    // Shaped reward at termination: −1 + Φ(s') − Φ(s) − step cost.
+    let phi1 = sead_planner::sim::reward::potential(&sc, env.state());
+    assert!((r.reward - (-1.0 + phi1 - phi0 - 0.001)).abs() < 1e-12);
 }
 
 #[test]
@@ -466,10 +466,7 @@ fn shaped_reward_makes_loitering_worse_than_finishing() {
         let lo = loiter_episode(&sc, &d);
         assert_eq!(lo.last().unwrap().info.outcome, Some(Outcome::Truncated));
         let win = scripted_episode(&sc, &Situation::nominal(&sc));
-        let (gl, gw) = (
-            discounted(&lo, SHAPING_GAMMA),
-            discounted(&win, SHAPING_GAMMA),
-        );
+        let (gl, gw) = (discounted(&lo, 0.995), discounted(&win, 0.995));
         assert!(
             gw > gl,
             "{}: scripted {gw} must beat loitering {gl}",
