@@ -53,6 +53,23 @@ pub enum Command {
     /// Train a policy (PPO, A2C or TRPO), evaluate it and optionally export it.
     #[cfg(feature = "train")]
     Train(TrainArgs),
+    /// Run the planning service.
+    #[cfg(feature = "serve")]
+    Serve(crate::service::ServeConfig),
+    /// Print the OpenAPI document (the committed openapi/openapi.json).
+    #[cfg(feature = "serve")]
+    Openapi,
+    /// Probe a running service (exit 0 if the URL answers 200): the container HEALTHCHECK.
+    #[cfg(feature = "serve")]
+    Healthcheck {
+        /// URL to GET.
+        #[arg(
+            long,
+            env = "SEAD_HEALTHCHECK_URL",
+            default_value = "http://127.0.0.1:8080/readyz"
+        )]
+        url: String,
+    },
 }
 
 /// Arguments of `eval`.
@@ -186,6 +203,21 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Eval(args) => eval(args),
         #[cfg(feature = "train")]
         Command::Train(args) => train(args),
+        #[cfg(feature = "serve")]
+        Command::Serve(cfg) => serve(cfg),
+        #[cfg(feature = "serve")]
+        Command::Openapi => {
+            print!("{}", crate::service::openapi::openapi_json());
+            Ok(())
+        }
+        #[cfg(feature = "serve")]
+        Command::Healthcheck { url } => {
+            let code = crate::service::startup::probe(&url, std::time::Duration::from_secs(3))?;
+            if code != 200 {
+                bail!("{url} answered {code}");
+            }
+            Ok(())
+        }
     }
 }
 
@@ -501,20 +533,28 @@ fn train(args: TrainArgs) -> Result<()> {
             .or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()))
             .unwrap_or_else(|| cfg.scenario.clone());
         let sc = run::base_scenario(&cfg)?;
-        let mut meta = PolicyMeta::for_scenario(&sc, &name, cfg.algorithm.as_str());
+        let algorithm = if cfg.bc_steps > 0 {
+            format!("{}+bc", cfg.algorithm.as_str())
+        } else {
+            cfg.algorithm.as_str().to_string()
+        };
+        let mut meta = PolicyMeta::for_scenario(&sc, &name, &algorithm);
         meta.train_seed = cfg.seed;
         meta.train_steps = state.global_step;
         meta.eval = report.as_ref().map(serde_json::to_value).transpose()?;
         meta.config = Some(serde_json::to_value(&cfg)?);
+        meta.log_std = Some(net.log_std.clone());
         if let Some(parent) = path.parent() {
             std::fs::create_dir_all(parent)?;
         }
         std::fs::write(path, to_onnx(&net, &meta))?;
-        let card = model_card(&name, &cfg, &state, report.as_ref(), path, &args)?;
+        std::fs::write(path.with_extension("toml"), toml::to_string_pretty(&cfg)?)?;
+        let card = model_card(&name, &cfg, &state, report.as_ref(), path)?;
         std::fs::write(path.with_extension("md"), card)?;
         eprintln!(
-            "exported {} and {}",
+            "exported {}, its config {} and its card {}",
             path.display(),
+            path.with_extension("toml").display(),
             path.with_extension("md").display()
         );
     }
@@ -528,7 +568,6 @@ fn model_card(
     state: &crate::train::TrainerState,
     report: Option<&crate::eval::EvalReport>,
     path: &Path,
-    args: &TrainArgs,
 ) -> Result<String> {
     let mut s = format!("# Model card: `{name}`\n\n");
     s += &format!(
@@ -536,6 +575,12 @@ fn model_card(
         cfg.scenario,
         cfg.algorithm.as_str()
     );
+    if cfg.bc_steps > 0 {
+        s += &format!(
+            "- warm start (beyond the paper): behaviour cloning of the scripted tactic on {} transitions × {} epochs before RL\n",
+            cfg.bc_steps, cfg.bc_epochs
+        );
+    }
     s += &format!(
         "- seed: {}\n- environment steps: {}\n",
         cfg.seed, state.global_step
@@ -558,22 +603,10 @@ fn model_card(
         s += &r.table();
         s += "```\n\n";
     }
-    let config_arg = args
-        .config
-        .as_ref()
-        .map(|c| format!("--config {}", c.display()))
-        .unwrap_or_else(|| {
-            format!(
-                "--algorithm {} --scenario {}",
-                cfg.algorithm.as_str(),
-                cfg.scenario
-            )
-        });
     s += "## Retrain\n\n```sh\n";
     s += &format!(
-        "cargo run --release -- train {config_arg} --seed {} --total-steps {} --out runs/{name} --export {}\n",
-        cfg.seed,
-        cfg.total_steps,
+        "cargo run --release -- train --config {} --out runs/{name} --export {}\n",
+        path.with_extension("toml").display(),
         path.display()
     );
     s += "```\n\nTraining is single-threaded and seeded, so the command reproduces this model bit for bit on the same machine and build (`tests/it/train.rs` checks that two short runs are identical).\n\n";
@@ -581,4 +614,19 @@ fn model_card(
     s += &toml::to_string_pretty(cfg)?;
     s += "```\n";
     Ok(s)
+}
+
+#[cfg(feature = "serve")]
+fn serve(cfg: crate::service::ServeConfig) -> Result<()> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .max_blocking_threads(cfg.worker_count() + 4)
+        .build()?;
+    rt.block_on(async move {
+        let app = crate::service::Application::build(cfg.clone()).await?;
+        tracing::info!(addr = %cfg.addr, port = app.port(), workers = cfg.worker_count(), "serving");
+        app.run(crate::service::startup::shutdown_signal()).await?;
+        tracing::info!("stopped");
+        Ok(())
+    })
 }

@@ -15,6 +15,7 @@
 //! * [`eval`] — the evaluation protocol: held-out sets, success rates, breakdowns.
 //! * [`train`] — (feature `train`) PPO, A2C and TRPO trainers.
 //! * [`planner`] — rolls a controller forward from a situation into a plan.
+//! * [`service`] — (feature `serve`) the HTTP planning service.
 //! * [`cli`] — the command-line interface behind the binary.
 
 pub mod cli;
@@ -22,6 +23,8 @@ pub mod eval;
 pub mod planner;
 pub mod policy;
 pub mod rng;
+#[cfg(feature = "serve")]
+pub mod service;
 pub mod sim;
 #[cfg(feature = "train")]
 pub mod train;

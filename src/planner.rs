@@ -36,6 +36,36 @@ impl Controller for OnnxPolicy {
     }
 }
 
+/// A policy's mean plus Gaussian noise of the policy's own standard deviation, seeded:
+/// the stochastic plans of `deterministic: false`. The same seed gives the same plan.
+pub struct Stochastic<'a> {
+    inner: &'a dyn Controller,
+    std: Vec<f32>,
+    rng: std::cell::RefCell<crate::rng::Rng>,
+}
+
+impl<'a> Stochastic<'a> {
+    /// Wraps `inner` with noise of standard deviation `exp(log_std)`.
+    pub fn new(inner: &'a dyn Controller, log_std: Vec<f32>, seed: u64) -> Self {
+        Stochastic {
+            inner,
+            std: log_std.iter().map(|l| l.exp()).collect(),
+            rng: std::cell::RefCell::new(crate::rng::Rng::seed_from_u64(seed)),
+        }
+    }
+}
+
+impl Controller for Stochastic<'_> {
+    fn act(&self, env: &Env, obs: &[f32]) -> Result<Vec<f32>, PlanError> {
+        let mut a = self.inner.act(env, obs)?;
+        let mut rng = self.rng.borrow_mut();
+        for (x, s) in a.iter_mut().zip(self.std.iter().cycle()) {
+            *x += s * rng.normal() as f32;
+        }
+        Ok(a)
+    }
+}
+
 /// Errors of planning.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {

@@ -51,6 +51,8 @@ pub mod keys {
     pub const EVAL: &str = "sead.eval";
     /// Training configuration (JSON).
     pub const CONFIG: &str = "sead.config";
+    /// The Gaussian policy's log standard deviations (JSON array), for sampled plans.
+    pub const LOG_STD: &str = "sead.log_std";
 }
 
 /// The action layout string of a scenario, e.g.
@@ -157,6 +159,8 @@ pub struct PolicyMeta {
     pub eval: Option<serde_json::Value>,
     /// Training configuration, if any.
     pub config: Option<serde_json::Value>,
+    /// Log standard deviations of the trained Gaussian policy, if recorded.
+    pub log_std: Option<Vec<f32>>,
 }
 
 impl PolicyMeta {
@@ -175,6 +179,7 @@ impl PolicyMeta {
             train_steps: 0,
             eval: None,
             config: None,
+            log_std: None,
         }
     }
 
@@ -202,6 +207,9 @@ impl PolicyMeta {
         }
         if let Some(c) = &self.config {
             p.push((keys::CONFIG, c.to_string()));
+        }
+        if let Some(l) = &self.log_std {
+            p.push((keys::LOG_STD, serde_json::to_string(l).unwrap_or_default()));
         }
         p.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
     }
@@ -255,7 +263,26 @@ impl PolicyMeta {
             train_steps: num(keys::TRAIN_STEPS)?,
             eval: json(keys::EVAL)?,
             config: json(keys::CONFIG)?,
+            log_std: match json(keys::LOG_STD)? {
+                None => None,
+                Some(v) => Some(serde_json::from_value::<Vec<f32>>(v.clone()).map_err(|e| {
+                    ContractError::BadValue {
+                        key: keys::LOG_STD,
+                        value: v.to_string(),
+                        why: e.to_string(),
+                    }
+                })?),
+            },
         };
+        if let Some(l) = &meta.log_std {
+            if l.len() != meta.act_dim {
+                return Err(ContractError::BadValue {
+                    key: keys::LOG_STD,
+                    value: format!("{l:?}"),
+                    why: format!("needs {} values, one per action", meta.act_dim),
+                });
+            }
+        }
         meta.scenario()?;
         Ok(meta)
     }

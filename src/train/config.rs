@@ -168,6 +168,11 @@ pub struct TrainConfig {
     pub eval_episodes: usize,
     /// Write a checkpoint every this many rounds (0 = only at the end).
     pub checkpoint_every: usize,
+    /// Beyond the paper: transitions of scripted-tactic demonstrations to clone before
+    /// reinforcement learning (0 = off, the paper's setting).
+    pub bc_steps: u64,
+    /// Epochs of behaviour cloning over the demonstrations.
+    pub bc_epochs: usize,
 }
 
 impl Default for TrainConfig {
@@ -199,6 +204,8 @@ impl Default for TrainConfig {
             eval_every: 10,
             eval_episodes: 100,
             checkpoint_every: 50,
+            bc_steps: 0,
+            bc_epochs: 10,
         }
     }
 }

@@ -6,9 +6,11 @@
 //! * [`grad`] — batched forward, backward and forward-mode passes of the network.
 //! * [`common`] — Adam, clipping, running statistics, rollouts, GAE, the losses.
 //! * [`ppo`], [`a2c`], [`trpo`] — one update rule per algorithm.
+//! * [`bc`] — optional warm start: behaviour cloning of the scripted tactic.
 //! * [`run`] — the training loop: metrics CSV, progress, evaluation, checkpoints.
 
 pub mod a2c;
+pub mod bc;
 pub mod common;
 pub mod config;
 pub mod grad;

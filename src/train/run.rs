@@ -43,6 +43,9 @@ pub struct TrainerState {
     pub global_step: u64,
     /// Wall time spent so far over all sessions of the run, s.
     pub wall_time_s: f64,
+    /// Whether the behaviour-cloning warm start has run.
+    #[serde(default)]
+    pub warm_started: bool,
 }
 
 /// One row of `metrics.csv`.
@@ -167,6 +170,7 @@ impl TrainerState {
             round: 0,
             global_step: 0,
             wall_time_s: 0.0,
+            warm_started: false,
             cfg,
         })
     }
@@ -326,6 +330,21 @@ pub fn train_until(
     let mut csv = std::fs::OpenOptions::new()
         .append(true)
         .open(run.metrics())?;
+    if state.cfg.bc_steps > 0 && !state.warm_started {
+        let t0 = Instant::now();
+        let bc = super::bc::warm_start(&mut state)?;
+        state.warm_started = true;
+        state.wall_time_s += t0.elapsed().as_secs_f64();
+        if progress {
+            eprintln!(
+                "behaviour cloning: {} scripted transitions, policy loss {:.5}, value loss {:.5}, {:.1} s",
+                bc.transitions,
+                bc.policy_loss,
+                bc.value_loss,
+                t0.elapsed().as_secs_f64()
+            );
+        }
+    }
     let mut last_print = Instant::now();
     let rounds = state.cfg.num_rounds();
     while !state.finished() && stop_at.is_none_or(|r| state.round < r) {

@@ -1,5 +1,6 @@
 //! All integration tests compile into this one binary (one link, not one per file).
 
+mod api;
 mod helpers;
 mod policy;
 mod sim;

@@ -1,0 +1,402 @@
+//! Wire types of the API and their OpenAPI schemas. Only this module and `routes` know
+//! JSON shapes; the domain types (`sim`, `planner`) are converted at the boundary.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use crate::planner::Plan;
+use crate::sim::{EventKind, Failure, Outcome, Scenario};
+
+/// A position on the map, km (x east, y north, map [0, 100]²).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PositionKm {
+    /// East, km.
+    #[schema(example = 40.0)]
+    pub x_km: f64,
+    /// North, km.
+    #[schema(example = 40.0)]
+    pub y_km: f64,
+}
+
+/// The initial situation: where every unit starts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SituationDto {
+    /// UAV start positions in the scenario's order (`fighter-jammer`: fighter, jammer;
+    /// `fighter-decoy`: fighter, decoy).
+    pub uavs: Vec<PositionKm>,
+    /// SAM positions.
+    pub sams: Vec<PositionKm>,
+}
+
+/// A planning request.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "scenario": "fighter-jammer",
+    "situation": {
+        "uavs": [{"x_km": 40.0, "y_km": 40.0}, {"x_km": 30.0, "y_km": 30.0}],
+        "sams": [{"x_km": 80.0, "y_km": 80.0}]
+    }
+}))]
+pub struct PlanRequest {
+    /// Scenario name; may be omitted when `model` is given.
+    #[schema(example = "fighter-jammer")]
+    pub scenario: Option<String>,
+    /// Model name; default: the default model of the scenario.
+    #[schema(example = "fighter-jammer")]
+    pub model: Option<String>,
+    /// Where the units start.
+    pub situation: SituationDto,
+    /// Step cap (default the scenario's 1000; at most the server's limit).
+    #[schema(example = 1000)]
+    pub max_steps: Option<u32>,
+    /// `true` (default): the policy mean. `false`: sample from the policy with `seed`.
+    pub deterministic: Option<bool>,
+    /// Seed of the sampled actions when `deterministic` is false.
+    pub seed: Option<u64>,
+}
+
+/// The model that made a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ModelRef {
+    /// Model name.
+    pub name: String,
+    /// Model version.
+    pub version: String,
+    /// SHA-256 of the ONNX file.
+    pub sha256: String,
+    /// Training algorithm.
+    pub algorithm: String,
+}
+
+/// How the mission ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct OutcomeDto {
+    /// `success`, `failure` or `truncated` (step cap reached).
+    #[schema(example = "success")]
+    pub status: String,
+    /// For failures: `shot_down` or `left_map`.
+    pub reason: Option<String>,
+    /// For failures: the UAV lost.
+    pub uav: Option<usize>,
+    /// For `shot_down`: the SAM that fired.
+    pub by_sam: Option<usize>,
+}
+
+impl From<&Outcome> for OutcomeDto {
+    fn from(o: &Outcome) -> Self {
+        let (status, reason, uav, by_sam) = match o {
+            Outcome::Success => ("success", None, None, None),
+            Outcome::Truncated => ("truncated", None, None, None),
+            Outcome::Failure {
+                failure: Failure::ShotDown { uav, by_sam },
+            } => ("failure", Some("shot_down"), Some(*uav), Some(*by_sam)),
+            Outcome::Failure {
+                failure: Failure::LeftMap { uav },
+            } => ("failure", Some("left_map"), Some(*uav), None),
+        };
+        OutcomeDto {
+            status: status.into(),
+            reason: reason.map(Into::into),
+            uav,
+            by_sam,
+        }
+    }
+}
+
+/// One UAV's command for one step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct CommandDto {
+    /// UAV index.
+    pub uav: usize,
+    /// `fighter`, `jammer` or `decoy`.
+    pub role: String,
+    /// Compass heading: degrees clockwise from north, [0, 360).
+    pub heading_compass_deg: f64,
+    /// Math heading: radians counter-clockwise from east (+x), (−π, π].
+    pub heading_math_rad: f64,
+    /// Ground speed, m/s.
+    pub speed_mps: f64,
+}
+
+/// The commands of one decision step, held for `dt_s` seconds from `t_start_s`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct DecisionDto {
+    /// Step, from 1.
+    pub step: u32,
+    /// Start of the step, s.
+    pub t_start_s: f64,
+    /// Commands of the UAVs alive at the start of the step.
+    pub commands: Vec<CommandDto>,
+}
+
+/// A point of a track.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct TrackPoint {
+    /// Time, s.
+    pub t_s: f64,
+    /// East, km.
+    pub x_km: f64,
+    /// North, km.
+    pub y_km: f64,
+}
+
+/// A UAV's trajectory, one point per step while alive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct TrackDto {
+    /// UAV index.
+    pub uav: usize,
+    /// Role.
+    pub role: String,
+    /// Points from t = 0.
+    pub points: Vec<TrackPoint>,
+}
+
+/// A turn point for a controller: fly from the previous waypoint to this one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Waypoint {
+    /// Time of arrival, s.
+    pub t_s: f64,
+    /// East, km.
+    pub x_km: f64,
+    /// North, km.
+    pub y_km: f64,
+    /// Speed on the leg that ends here, m/s (0 for the start).
+    pub speed_mps: f64,
+}
+
+/// A UAV's route simplified to turn points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RouteDto {
+    /// UAV index.
+    pub uav: usize,
+    /// Role.
+    pub role: String,
+    /// Waypoints from the start to the last position.
+    pub waypoints: Vec<Waypoint>,
+}
+
+/// Something that happened, with its time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct EventDto {
+    /// Step during which it happened (0 = at the start).
+    pub step: u32,
+    /// Mission time at the end of that step, s.
+    pub time_s: f64,
+    /// `jamming_on`, `jamming_off`, `sam_engaged`, `uav_destroyed`, `sam_ready`,
+    /// `sam_destroyed`, `left_map`.
+    pub kind: String,
+    /// The SAM concerned, if any.
+    pub sam: Option<usize>,
+    /// The UAV concerned, if any.
+    pub uav: Option<usize>,
+}
+
+/// A planned mission.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct PlanResponse {
+    /// Identifier of this plan: a hash of the request and the model, so the same input
+    /// gives the same id.
+    pub plan_id: String,
+    /// Scenario.
+    pub scenario: String,
+    /// Model used.
+    pub model: ModelRef,
+    /// Whether actions were the policy mean.
+    pub deterministic: bool,
+    /// How it ended.
+    pub outcome: OutcomeDto,
+    /// Steps simulated.
+    pub steps: u32,
+    /// Seconds per step.
+    pub dt_s: f64,
+    /// Mission time, s.
+    pub mission_time_s: f64,
+    /// The decision sequence.
+    pub decisions: Vec<DecisionDto>,
+    /// The trajectory of every UAV.
+    pub trajectory: Vec<TrackDto>,
+    /// Every event.
+    pub events: Vec<EventDto>,
+    /// Turn points per UAV for a controller.
+    pub waypoints: Vec<RouteDto>,
+}
+
+fn event_dto(kind: &EventKind) -> (String, Option<usize>, Option<usize>) {
+    let (name, sam, uav) = match *kind {
+        EventKind::JammingOn { sam } => ("jamming_on", Some(sam), None),
+        EventKind::JammingOff { sam } => ("jamming_off", Some(sam), None),
+        EventKind::SamEngaged { sam, uav } => ("sam_engaged", Some(sam), Some(uav)),
+        EventKind::UavDestroyed { uav, by_sam } => ("uav_destroyed", Some(by_sam), Some(uav)),
+        EventKind::SamReady { sam } => ("sam_ready", Some(sam), None),
+        EventKind::SamDestroyed { sam, by_uav } => ("sam_destroyed", Some(sam), Some(by_uav)),
+        EventKind::LeftMap { uav } => ("left_map", None, Some(uav)),
+    };
+    (name.to_string(), sam, uav)
+}
+
+/// Simplifies a track to turn points: a point is kept where the heading changes by
+/// more than 2° or the speed by more than 1 m/s, plus the first and the last.
+pub fn waypoints(plan: &Plan, uav: usize, dt_s: f64) -> Vec<Waypoint> {
+    let track = &plan.tracks[uav];
+    let mut out = vec![Waypoint {
+        t_s: 0.0,
+        x_km: track[0][0],
+        y_km: track[0][1],
+        speed_mps: 0.0,
+    }];
+    let cmds: Vec<(f64, f64)> = plan
+        .decisions
+        .iter()
+        .filter_map(|d| d.commands.iter().find(|c| c.uav == uav))
+        .map(|c| (c.heading_math_rad, c.speed_mps))
+        .collect();
+    for k in 1..track.len() {
+        let last = k + 1 == track.len();
+        let (h, v) = cmds[k - 1];
+        let turn = cmds.get(k).is_some_and(|&(h2, v2)| {
+            let dh = (h2 - h + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                - std::f64::consts::PI;
+            dh.abs().to_degrees() > 2.0 || (v2 - v).abs() > 1.0
+        });
+        if turn || last {
+            out.push(Waypoint {
+                t_s: k as f64 * dt_s,
+                x_km: track[k][0],
+                y_km: track[k][1],
+                speed_mps: v,
+            });
+        }
+    }
+    out
+}
+
+/// Builds the response from a plan.
+pub fn plan_response(
+    plan_id: String,
+    scenario: &Scenario,
+    model: ModelRef,
+    deterministic: bool,
+    plan: &Plan,
+) -> PlanResponse {
+    let role = |i: usize| scenario.uavs[i].role.as_str().to_string();
+    PlanResponse {
+        plan_id,
+        scenario: scenario.name.clone(),
+        model,
+        deterministic,
+        outcome: (&plan.outcome).into(),
+        steps: plan.steps,
+        dt_s: scenario.dt_s,
+        mission_time_s: plan.mission_time_s,
+        decisions: plan
+            .decisions
+            .iter()
+            .map(|d| DecisionDto {
+                step: d.step,
+                t_start_s: d.t_start_s,
+                commands: d
+                    .commands
+                    .iter()
+                    .map(|c| CommandDto {
+                        uav: c.uav,
+                        role: role(c.uav),
+                        heading_compass_deg: c.heading_compass_deg,
+                        heading_math_rad: c.heading_math_rad,
+                        speed_mps: c.speed_mps,
+                    })
+                    .collect(),
+            })
+            .collect(),
+        trajectory: plan
+            .tracks
+            .iter()
+            .enumerate()
+            .map(|(i, t)| TrackDto {
+                uav: i,
+                role: role(i),
+                points: t
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| TrackPoint {
+                        t_s: k as f64 * scenario.dt_s,
+                        x_km: p[0],
+                        y_km: p[1],
+                    })
+                    .collect(),
+            })
+            .collect(),
+        events: plan
+            .events
+            .iter()
+            .map(|e| {
+                let (kind, sam, uav) = event_dto(&e.kind);
+                EventDto {
+                    step: e.step,
+                    time_s: e.time_s,
+                    kind,
+                    sam,
+                    uav,
+                }
+            })
+            .collect(),
+        waypoints: (0..plan.tracks.len())
+            .map(|i| RouteDto {
+                uav: i,
+                role: role(i),
+                waypoints: waypoints(plan, i, scenario.dt_s),
+            })
+            .collect(),
+    }
+}
+
+/// A loaded model as `GET /models` lists it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ModelInfoDto {
+    /// Model name.
+    pub name: String,
+    /// Version.
+    pub version: String,
+    /// Scenario it plays.
+    pub scenario: String,
+    /// Whether it is the scenario's default model.
+    pub default_for_scenario: bool,
+    /// Algorithm.
+    pub algorithm: String,
+    /// SHA-256 of the file.
+    pub sha256: String,
+    /// Observation layout and version, e.g. `markov/1`.
+    pub observation: String,
+    /// Observation length.
+    pub obs_dim: usize,
+    /// Action layout.
+    pub action_layout: String,
+    /// Action length.
+    pub act_dim: usize,
+    /// Training seed.
+    pub train_seed: u64,
+    /// Training environment steps.
+    pub train_steps: u64,
+    /// Held-out evaluation results recorded at export.
+    #[schema(value_type = Object)]
+    pub eval: Option<serde_json::Value>,
+}
+
+/// `GET /models`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ModelList {
+    /// The loaded models.
+    pub models: Vec<ModelInfoDto>,
+}
+
+/// `GET /healthz` and `GET /readyz`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Health {
+    /// `ok`, `ready`, `draining` or `not_ready`.
+    #[schema(example = "ready")]
+    pub status: String,
+    /// Models loaded.
+    pub models: usize,
+}

@@ -1,0 +1,347 @@
+//! The handlers, the JSON extractor that reports body errors as problem details, and
+//! the bearer-token check.
+
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+use axum::body::Body;
+use axum::extract::rejection::JsonRejection;
+use axum::extract::{FromRequest, Path, Request, State};
+use axum::http::{header, StatusCode};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use sha2::{Digest, Sha256};
+
+use super::dto::{
+    plan_response, Health, ModelInfoDto, ModelList, ModelRef, PlanRequest, PlanResponse,
+};
+use super::error::{ApiError, FieldError, Problem};
+use super::state::AppState;
+use crate::planner::{plan, Controller, PlanError, Stochastic};
+use crate::policy::OnnxPolicy;
+use crate::sim::Situation;
+
+/// `Json` whose rejections are [`ApiError`]s.
+pub struct AppJson<T>(pub T);
+
+impl<S, T> FromRequest<S> for AppJson<T>
+where
+    Json<T>: FromRequest<S, Rejection = JsonRejection>,
+    S: Send + Sync,
+{
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
+        match Json::<T>::from_request(req, state).await {
+            Ok(Json(v)) => Ok(AppJson(v)),
+            Err(JsonRejection::JsonSyntaxError(e)) => Err(ApiError::MalformedJson(e.body_text())),
+            Err(JsonRejection::JsonDataError(e)) => Err(ApiError::Schema(e.body_text())),
+            Err(JsonRejection::MissingJsonContentType(_)) => Err(ApiError::UnsupportedMediaType),
+            Err(JsonRejection::BytesRejection(e))
+                if e.status() == StatusCode::PAYLOAD_TOO_LARGE =>
+            {
+                Err(ApiError::TooLarge)
+            }
+            Err(e) => Err(ApiError::MalformedJson(e.body_text())),
+        }
+    }
+}
+
+/// Requires `Authorization: Bearer <token>` when authentication is on.
+pub async fn require_auth(
+    State(state): State<AppState>,
+    req: Request<Body>,
+    next: Next,
+) -> Response {
+    if let Some(tokens) = &state.tokens {
+        let token = req
+            .headers()
+            .get(header::AUTHORIZATION)
+            .and_then(|v| v.to_str().ok())
+            .and_then(|v| v.strip_prefix("Bearer "));
+        if !token.is_some_and(|t| tokens.accepts(t)) {
+            return ApiError::Unauthorized.into_response();
+        }
+    }
+    next.run(req).await
+}
+
+fn model_ref(p: &OnnxPolicy) -> ModelRef {
+    ModelRef {
+        name: p.meta().model_name.clone(),
+        version: p.meta().model_version.clone(),
+        sha256: p.sha256().to_string(),
+        algorithm: p.meta().algorithm.clone(),
+    }
+}
+
+fn model_info(state: &AppState, p: &OnnxPolicy) -> ModelInfoDto {
+    let m = p.meta();
+    ModelInfoDto {
+        name: m.model_name.clone(),
+        version: m.model_version.clone(),
+        scenario: m.scenario.clone(),
+        default_for_scenario: state.registry.defaults.get(&m.scenario) == Some(&m.model_name),
+        algorithm: m.algorithm.clone(),
+        sha256: p.sha256().to_string(),
+        observation: format!("{}/{}", m.obs_layout.name(), m.obs_layout.version()),
+        obs_dim: m.obs_dim,
+        action_layout: m.action_layout.clone(),
+        act_dim: m.act_dim,
+        train_seed: m.train_seed,
+        train_steps: m.train_steps,
+        eval: m.eval.clone(),
+    }
+}
+
+/// Plan a mission.
+#[utoipa::path(
+    post,
+    path = "/plan",
+    tag = "planning",
+    request_body = PlanRequest,
+    responses(
+        (status = 200, description = "The plan", body = PlanResponse),
+        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 401, description = "Missing or wrong bearer token (when authentication is on)", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "Unknown scenario or model", body = Problem, content_type = "application/problem+json"),
+        (status = 408, description = "Request timeout", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid situation or options, each field named", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Overloaded or not ready; retry after the Retry-After seconds", body = Problem, content_type = "application/problem+json"),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn post_plan(
+    State(state): State<AppState>,
+    AppJson(req): AppJson<PlanRequest>,
+) -> Result<Json<PlanResponse>, ApiError> {
+    if !state.ready.load(Ordering::SeqCst) {
+        return Err(ApiError::NotReady);
+    }
+    // Which model.
+    let name = match (&req.model, &req.scenario) {
+        (Some(m), _) => m.clone(),
+        (None, Some(s)) => state.registry.defaults.get(s).cloned().ok_or_else(|| {
+            let known: Vec<&String> = state.registry.defaults.keys().collect();
+            ApiError::NotFound(format!(
+                "no model for scenario `{s}` (scenarios served: {known:?})"
+            ))
+        })?,
+        (None, None) => {
+            return Err(ApiError::InvalidSituation(vec![FieldError {
+                field: "scenario".into(),
+                message: "give `scenario` or `model`".into(),
+            }]))
+        }
+    };
+    let policy = state.registry.models.get(&name).cloned().ok_or_else(|| {
+        let known: Vec<&String> = state.registry.models.keys().collect();
+        ApiError::NotFound(format!("no model named `{name}` (loaded: {known:?})"))
+    })?;
+    let mut scenario = policy.scenario().clone();
+    if let Some(s) = &req.scenario {
+        if s != &scenario.name {
+            return Err(ApiError::InvalidSituation(vec![FieldError {
+                field: "model".into(),
+                message: format!("model `{name}` plays `{}`, not `{s}`", scenario.name),
+            }]));
+        }
+    }
+    // Options and situation, every problem reported at once.
+    let mut errors = Vec::new();
+    if let Some(m) = req.max_steps {
+        if m == 0 || m > state.max_steps {
+            errors.push(FieldError {
+                field: "max_steps".into(),
+                message: format!("must be between 1 and {} (got {m})", state.max_steps),
+            });
+        } else {
+            scenario.max_steps = m;
+        }
+    }
+    let deterministic = req.deterministic.unwrap_or(true);
+    if !deterministic && policy.meta().log_std.is_none() {
+        errors.push(FieldError {
+            field: "deterministic".into(),
+            message: format!(
+                "model `{name}` records no policy standard deviation; only deterministic plans"
+            ),
+        });
+    }
+    let situation = Situation {
+        uavs: req
+            .situation
+            .uavs
+            .iter()
+            .map(|p| [p.x_km, p.y_km])
+            .collect(),
+        sams: req
+            .situation
+            .sams
+            .iter()
+            .map(|p| [p.x_km, p.y_km])
+            .collect(),
+    };
+    for (field, message) in situation.problems(&scenario) {
+        errors.push(FieldError {
+            field: format!("situation.{field}"),
+            message,
+        });
+    }
+    if !errors.is_empty() {
+        return Err(ApiError::InvalidSituation(errors));
+    }
+
+    let mut hasher = Sha256::new();
+    hasher.update(serde_json::to_vec(&req).map_err(|e| ApiError::Internal(e.to_string()))?);
+    hasher.update(policy.sha256().as_bytes());
+    let plan_id = format!("{:x}", hasher.finalize())[..32].to_string();
+    tracing::Span::current().record("plan_id", plan_id.as_str());
+
+    // Admission, then a worker, then the rollout on the blocking pool.
+    let _admitted = state
+        .admission
+        .clone()
+        .try_acquire_owned()
+        .map_err(|_| ApiError::Overloaded(state.max_in_flight))?;
+    metrics::gauge!("sead_plans_in_flight").increment(1.0);
+    let _in_flight = scopeguard(|| metrics::gauge!("sead_plans_in_flight").decrement(1.0));
+    let _worker = state
+        .workers
+        .clone()
+        .acquire_owned()
+        .await
+        .map_err(|e| ApiError::Internal(e.to_string()))?;
+    let seed = req.seed.unwrap_or(0);
+    let sc = scenario.clone();
+    let pol = policy.clone();
+    let result = tokio::task::spawn_blocking(move || {
+        let t0 = Instant::now();
+        let out = if deterministic {
+            plan(&sc, &situation, pol.as_ref())
+        } else {
+            let log_std = pol.meta().log_std.clone().unwrap_or_default();
+            let stochastic = Stochastic::new(pol.as_ref(), log_std, seed);
+            plan(&sc, &situation, &stochastic as &dyn Controller)
+        };
+        (out, t0.elapsed())
+    })
+    .await
+    .map_err(|e| ApiError::Internal(format!("planning task failed: {e}")))?;
+    let (plan_result, elapsed) = result;
+    let p = plan_result.map_err(|e| match e {
+        PlanError::Env(e) => ApiError::InvalidSituation(vec![FieldError {
+            field: "situation".into(),
+            message: e.to_string(),
+        }]),
+        PlanError::Runtime(e) => ApiError::Internal(e.to_string()),
+    })?;
+    metrics::histogram!("sead_plan_compute_seconds").record(elapsed.as_secs_f64());
+    metrics::counter!("sead_plans_total", "scenario" => scenario.name.clone(), "outcome" => p.outcome.label()).increment(1);
+    metrics::counter!("sead_steps_simulated_total").increment(p.steps as u64);
+    tracing::info!(
+        plan_id,
+        outcome = p.outcome.label(),
+        steps = p.steps,
+        compute_us = elapsed.as_micros() as u64,
+        "planned"
+    );
+    Ok(Json(plan_response(
+        plan_id,
+        &scenario,
+        model_ref(&policy),
+        deterministic,
+        &p,
+    )))
+}
+
+struct Guard<F: FnMut()>(F);
+impl<F: FnMut()> Drop for Guard<F> {
+    fn drop(&mut self) {
+        (self.0)()
+    }
+}
+fn scopeguard<F: FnMut()>(f: F) -> Guard<F> {
+    Guard(f)
+}
+
+/// List the loaded models with their contract and evaluation.
+#[utoipa::path(get, path = "/models", tag = "models",
+    responses(
+        (status = 200, description = "Loaded models", body = ModelList),
+        (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn list_models(State(state): State<AppState>) -> Json<ModelList> {
+    Json(ModelList {
+        models: state
+            .registry
+            .models
+            .values()
+            .map(|p| model_info(&state, p))
+            .collect(),
+    })
+}
+
+/// One loaded model.
+#[utoipa::path(get, path = "/models/{name}", tag = "models",
+    params(("name" = String, Path, description = "Model name")),
+    responses(
+        (status = 200, description = "The model", body = ModelInfoDto),
+        (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "No such model", body = Problem, content_type = "application/problem+json"),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn get_model(
+    State(state): State<AppState>,
+    Path(name): Path<String>,
+) -> Result<Json<ModelInfoDto>, ApiError> {
+    state
+        .registry
+        .models
+        .get(&name)
+        .map(|p| Json(model_info(&state, p)))
+        .ok_or_else(|| ApiError::NotFound(format!("no model named `{name}`")))
+}
+
+/// Liveness: the process is up.
+#[utoipa::path(get, path = "/healthz", tag = "health",
+    responses((status = 200, description = "Alive", body = Health)))]
+pub async fn healthz(State(state): State<AppState>) -> Json<Health> {
+    Json(Health {
+        status: "ok".into(),
+        models: state.registry.models.len(),
+    })
+}
+
+/// Readiness: models loaded and not draining (the KServe v2 live/ready split).
+#[utoipa::path(get, path = "/readyz", tag = "health",
+    responses(
+        (status = 200, description = "Ready", body = Health),
+        (status = 503, description = "Draining or no models", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, ApiError> {
+    if state.is_ready() {
+        Ok(Json(Health {
+            status: "ready".into(),
+            models: state.registry.models.len(),
+        }))
+    } else {
+        Err(ApiError::NotReady)
+    }
+}
+
+/// Prometheus metrics, text format.
+#[utoipa::path(get, path = "/metrics", tag = "health",
+    responses((status = 200, description = "Prometheus text exposition", body = String, content_type = "text/plain")))]
+pub async fn metrics_text() -> impl IntoResponse {
+    (
+        [(header::CONTENT_TYPE, "text/plain; version=0.0.4")],
+        super::metrics::handle().render(),
+    )
+}

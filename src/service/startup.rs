@@ -1,0 +1,274 @@
+//! Start-up and serving: `Application::build` loads and checks every model and binds
+//! the listener (reading the real port back, so port 0 works in tests); `run` serves
+//! until the shutdown future resolves, then turns readiness off, keeps serving for the
+//! drain period, stops accepting and lets in-flight requests finish.
+
+use std::future::Future;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{bail, Context, Result};
+use axum::extract::DefaultBodyLimit;
+use axum::http::{HeaderValue, Method, StatusCode};
+use axum::routing::{get, post};
+use axum::Router;
+use tokio::net::TcpListener;
+use tokio::sync::Semaphore;
+use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::TraceLayer;
+use utoipa::OpenApi;
+use utoipa_swagger_ui::SwaggerUi;
+
+use super::config::ServeConfig;
+use super::error::problem_layer;
+use super::openapi::ApiDoc;
+use super::routes;
+use super::state::{AppState, Registry, Tokens};
+use crate::policy::runtime::default_library_path;
+use crate::policy::{init_runtime, OnnxPolicy};
+
+/// A built, bound, not yet running service.
+pub struct Application {
+    listener: TcpListener,
+    router: Router,
+    state: AppState,
+    drain: Duration,
+}
+
+fn model_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(p)
+                .with_context(|| format!("reading model folder {}", p.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|x| x == "onnx"))
+                .collect();
+            found.sort();
+            files.extend(found);
+        } else if p.is_file() {
+            files.push(p.clone());
+        } else {
+            bail!("model path {} does not exist", p.display());
+        }
+    }
+    if files.is_empty() {
+        bail!("no .onnx models found in {:?}", paths);
+    }
+    Ok(files)
+}
+
+fn tokens(cfg: &ServeConfig) -> Result<Option<Tokens>> {
+    let mut all = Vec::new();
+    if let Some(path) = &cfg.auth_tokens_file {
+        all.push(
+            std::fs::read_to_string(path)
+                .with_context(|| format!("reading token file {}", path.display()))?,
+        );
+    }
+    if let Some(t) = &cfg.auth_token {
+        all.push(t.clone());
+    }
+    if all.is_empty() {
+        return Ok(None);
+    }
+    let joined = all.join("\n");
+    let t = Tokens::new(joined.lines());
+    if t.is_empty() {
+        bail!("authentication is configured but no token was given");
+    }
+    Ok(Some(t))
+}
+
+/// Builds the router over `state` (no listener: tests may drive it with `oneshot`).
+pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
+    let guarded = Router::new()
+        .route("/plan", post(routes::post_plan))
+        .route("/models", get(routes::list_models))
+        .route("/models/{name}", get(routes::get_model))
+        .route_layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            routes::require_auth,
+        ));
+    let open = Router::new()
+        .route("/healthz", get(routes::healthz))
+        .route("/readyz", get(routes::readyz))
+        .route("/metrics", get(routes::metrics_text))
+        .merge(SwaggerUi::new("/docs").url("/openapi.json", ApiDoc::openapi()));
+    let cors = if cfg.cors_origins.is_empty() {
+        CorsLayer::new()
+    } else {
+        let origins: Vec<HeaderValue> = cfg
+            .cors_origins
+            .iter()
+            .filter_map(|o| o.parse().ok())
+            .collect();
+        CorsLayer::new()
+            .allow_origin(AllowOrigin::list(origins))
+            .allow_methods([Method::GET, Method::POST])
+            .allow_headers([
+                axum::http::header::CONTENT_TYPE,
+                axum::http::header::AUTHORIZATION,
+            ])
+    };
+    guarded
+        .merge(open)
+        .with_state(state)
+        .layer(DefaultBodyLimit::max(cfg.max_body_bytes))
+        .layer(axum::middleware::from_fn(super::metrics::track))
+        .layer(TimeoutLayer::with_status_code(
+            StatusCode::REQUEST_TIMEOUT,
+            Duration::from_secs_f64(cfg.request_timeout_s.max(0.001)),
+        ))
+        .layer(axum::middleware::from_fn(problem_layer))
+        .layer(cors)
+        .layer(
+            TraceLayer::new_for_http().make_span_with(|req: &axum::http::Request<_>| {
+                tracing::info_span!("request", method = %req.method(), uri = %req.uri(), plan_id = tracing::field::Empty)
+            }),
+        )
+}
+
+impl Application {
+    /// Loads ONNX Runtime and every model (failing fast with the reason), then binds.
+    pub async fn build(cfg: ServeConfig) -> Result<Application> {
+        let lib = cfg.ort_lib.clone().unwrap_or_else(default_library_path);
+        let env = init_runtime(&lib)?;
+        let workers = cfg.worker_count();
+        let mut registry = Registry::default();
+        for file in model_files(&cfg.models)? {
+            let policy = OnnxPolicy::load(env, &file, workers)
+                .with_context(|| format!("loading model {}", file.display()))?;
+            tracing::info!(
+                model = %policy.meta().model_name,
+                scenario = %policy.meta().scenario,
+                sha256 = %policy.sha256(),
+                file = %file.display(),
+                "model loaded"
+            );
+            registry.insert(policy).map_err(anyhow::Error::msg)?;
+        }
+        let state = AppState {
+            registry: Arc::new(registry),
+            ready: Arc::new(AtomicBool::new(false)),
+            admission: Arc::new(Semaphore::new(cfg.max_in_flight.max(1))),
+            workers: Arc::new(Semaphore::new(workers)),
+            max_steps: cfg.max_steps,
+            max_in_flight: cfg.max_in_flight.max(1),
+            tokens: tokens(&cfg)?,
+        };
+        let listener = TcpListener::bind(cfg.addr)
+            .await
+            .with_context(|| format!("binding {}", cfg.addr))?;
+        let router = router(state.clone(), &cfg);
+        Ok(Application {
+            listener,
+            router,
+            state,
+            drain: Duration::from_secs_f64(cfg.drain_s.max(0.0)),
+        })
+    }
+
+    /// The bound port.
+    pub fn port(&self) -> u16 {
+        self.listener.local_addr().map(|a| a.port()).unwrap_or(0)
+    }
+
+    /// The shared state (readiness, registry).
+    pub fn state(&self) -> &AppState {
+        &self.state
+    }
+
+    /// Serves until `shutdown` resolves, then drains (see the module docs).
+    pub async fn run(
+        self,
+        shutdown: impl Future<Output = ()> + Send + 'static,
+    ) -> std::io::Result<()> {
+        let ready = self.state.ready.clone();
+        ready.store(true, Ordering::SeqCst);
+        let drain = self.drain;
+        let upkeep = tokio::spawn(async {
+            let handle = super::metrics::handle();
+            let mut tick = tokio::time::interval(Duration::from_secs(5));
+            loop {
+                tick.tick().await;
+                handle.run_upkeep();
+            }
+        });
+        let signal = async move {
+            shutdown.await;
+            ready.store(false, Ordering::SeqCst);
+            tracing::info!(
+                drain_s = drain.as_secs_f64(),
+                "shutdown requested: readiness off, draining"
+            );
+            tokio::time::sleep(drain).await;
+            tracing::info!("closing the listener; finishing in-flight requests");
+        };
+        let result = axum::serve(self.listener, self.router)
+            .with_graceful_shutdown(signal)
+            .await;
+        upkeep.abort();
+        result
+    }
+}
+
+/// Resolves on SIGINT or SIGTERM.
+pub async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {},
+        _ = term => {},
+    }
+}
+
+/// `GET url` over plain HTTP/1.1 with the standard library: the container's
+/// HEALTHCHECK (`sead-planner healthcheck`), so the image needs no curl.
+pub fn probe(url: &str, timeout: Duration) -> Result<u16> {
+    use std::io::{Read, Write};
+    let rest = url.strip_prefix("http://").context("only http:// URLs")?;
+    let (host, path) = rest
+        .split_once('/')
+        .map(|(h, p)| (h, format!("/{p}")))
+        .unwrap_or((rest, "/".into()));
+    let addr = std::net::ToSocketAddrs::to_socket_addrs(host)?
+        .next()
+        .context("address does not resolve")?;
+    let mut stream = std::net::TcpStream::connect_timeout(&addr, timeout)?;
+    stream.set_read_timeout(Some(timeout))?;
+    write!(
+        stream,
+        "GET {path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\r\n"
+    )?;
+    let mut buf = Vec::new();
+    stream.read_to_end(&mut buf)?;
+    let head = String::from_utf8_lossy(&buf[..buf.len().min(64)]).to_string();
+    let code = head
+        .split_whitespace()
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .context("no HTTP status line")?;
+    Ok(code)
+}
+
+/// Used by `serve` to resolve the default models folder relative to the binary's
+/// working directory.
+pub fn default_models() -> PathBuf {
+    Path::new("models").to_path_buf()
+}

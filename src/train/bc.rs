@@ -1,0 +1,129 @@
+//! Optional warm start (beyond the paper): behaviour cloning of the scripted tactic
+//! before reinforcement learning. Demonstrations are collected on the training
+//! environments (their own seed stream), the policy mean is regressed onto the scripted
+//! actions and the value head onto the demonstrations' returns, then the configured
+//! algorithm fine-tunes as usual. Off unless `bc_steps > 0`.
+//!
+//! The heading loss is periodic, (1 − cos πΔ)/π², because headings ±π are the same
+//! direction: a squared error would average a target of +0.99 and −0.99 into 0, east.
+
+use super::common::{clip_grad_norm, gae, Adam, Rollout};
+use super::grad::{backward, forward};
+use super::run::{base_scenario, TrainerState};
+use crate::rng::Rng;
+use crate::sim::tactic::scripted_action;
+
+/// Statistics of the warm start.
+#[derive(Clone, Debug, Default)]
+pub struct BcStats {
+    /// Demonstration transitions.
+    pub transitions: usize,
+    /// Final mean policy loss.
+    pub policy_loss: f64,
+    /// Final mean value loss.
+    pub value_loss: f64,
+}
+
+/// Clones the scripted tactic into `st.net` (see the module docs).
+pub fn warm_start(st: &mut TrainerState) -> anyhow::Result<BcStats> {
+    let cfg = st.cfg.clone();
+    let _ = base_scenario(&cfg)?;
+    let mut venv = st.venv.clone();
+    let mut obs = venv.reset(Rng::derive(cfg.seed, 4).next_u64());
+    let (n, d, a_dim) = (venv.len(), venv.obs_dim(), venv.act_dim());
+    let steps = (cfg.bc_steps as usize).div_ceil(n).max(1);
+    let mut r = Rollout {
+        num_envs: n,
+        num_steps: steps,
+        ..Rollout::default()
+    };
+    for _ in 0..steps {
+        let actions: Vec<f32> = venv
+            .envs()
+            .iter()
+            .flat_map(|e| scripted_action(e.scenario(), e.state()))
+            .collect();
+        let step = venv.step(&actions).expect("action length matches");
+        r.obs.extend_from_slice(&obs);
+        r.actions.extend_from_slice(&actions);
+        r.rewards.extend_from_slice(&step.rewards);
+        r.terminated.extend_from_slice(&step.terminated);
+        r.truncated.extend_from_slice(&step.truncated);
+        r.bootstrap.extend(std::iter::repeat_n(0.0, n));
+        r.values.extend(std::iter::repeat_n(0.0, n));
+        obs = step.obs;
+    }
+    r.last_values = vec![0.0; n];
+    // Monte-Carlo returns (λ = 1, V = 0); the unfinished tails are cut at the end.
+    let (_, returns) = gae(&r, cfg.gamma, 1.0);
+    if cfg.tricks.obs_norm {
+        st.obs_stats.update(&r.obs);
+        st.net.obs_mean = st.obs_stats.mean_f32();
+        st.net.obs_std = st.obs_stats.std_f32();
+    }
+    let targets: Vec<f32> = if cfg.tricks.value_norm {
+        st.ret_stats.update(&returns);
+        let (m, s) = (st.ret_stats.mean[0] as f32, st.ret_stats.std_f32()[0]);
+        st.net.value_offset = m;
+        st.net.value_scale = s;
+        returns.iter().map(|x| (x - m) / s).collect()
+    } else {
+        returns
+    };
+    let total = n * steps;
+    let mut adam = Adam::new(&st.net.param_slices());
+    let mut idx: Vec<usize> = (0..total).collect();
+    let mut stats = BcStats {
+        transitions: total,
+        ..BcStats::default()
+    };
+    let pi = std::f32::consts::PI;
+    for epoch in 0..cfg.bc_epochs {
+        st.rng.shuffle(&mut idx);
+        let (mut pl, mut vl, mut batches) = (0.0, 0.0, 0.0);
+        for chunk in idx.chunks(cfg.minibatch_size.max(1)) {
+            let m = chunk.len();
+            let mb_obs: Vec<f32> = chunk
+                .iter()
+                .flat_map(|&i| r.obs[i * d..(i + 1) * d].iter().copied())
+                .collect();
+            let tape = forward(&st.net, &mb_obs);
+            let mut dmu = vec![0.0f32; m * a_dim];
+            let mut dv = vec![0.0f32; m];
+            for (b, &i) in chunk.iter().enumerate() {
+                for k in 0..a_dim {
+                    let delta = tape.mu[b * a_dim + k] - r.actions[i * a_dim + k];
+                    // Even components are headings (periodic), odd ones speeds.
+                    if k % 2 == 0 {
+                        pl += ((1.0 - (pi * delta).cos()) / (pi * pi)) as f64 / m as f64;
+                        dmu[b * a_dim + k] = (pi * delta).sin() / pi / m as f32;
+                    } else {
+                        pl += (0.5 * delta * delta) as f64 / m as f64;
+                        dmu[b * a_dim + k] = delta / m as f32;
+                    }
+                }
+                let err = tape.v[b] - targets[i];
+                vl += (err * err) as f64 / m as f64;
+                dv[b] = (cfg.vf_coef as f32) * 2.0 * err / m as f32;
+            }
+            let mut g = st.net.zeros_like();
+            backward(&st.net, &tape, &dmu, &dv, &vec![0.0; a_dim], &mut g);
+            clip_grad_norm(&mut g, cfg.max_grad_norm);
+            adam.step(st.net.param_slices_mut(), g.param_slices(), cfg.lr * 3.0);
+            batches += 1.0;
+        }
+        stats.policy_loss = pl / batches;
+        stats.value_loss = vl / batches;
+        tracing::info!(
+            epoch,
+            policy_loss = stats.policy_loss,
+            value_loss = stats.value_loss,
+            "behaviour cloning"
+        );
+    }
+    st.net
+        .log_std
+        .iter_mut()
+        .for_each(|l| *l = cfg.init_log_std);
+    Ok(stats)
+}

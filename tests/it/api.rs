@@ -1,0 +1,390 @@
+//! The planning service over real HTTP: the real server on a random port, the shipped
+//! ONNX models through ort, the real simulator.
+
+use std::time::Duration;
+
+use reqwest::StatusCode;
+use sead_planner::service::{Application, ServeConfig};
+use serde_json::{json, Value};
+use tokio::sync::oneshot;
+
+use crate::helpers::ort_lib;
+
+/// A running server and a client for it.
+pub struct TestApp {
+    pub base: String,
+    pub client: reqwest::Client,
+    pub stop: Option<oneshot::Sender<()>>,
+    pub handle: tokio::task::JoinHandle<std::io::Result<()>>,
+}
+
+impl TestApp {
+    pub async fn post_plan(&self, body: &Value) -> reqwest::Response {
+        self.client
+            .post(format!("{}/plan", self.base))
+            .json(body)
+            .send()
+            .await
+            .unwrap()
+    }
+    pub async fn get(&self, path: &str) -> reqwest::Response {
+        self.client
+            .get(format!("{}{path}", self.base))
+            .send()
+            .await
+            .unwrap()
+    }
+}
+
+fn models_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models")
+}
+
+pub async fn spawn_app_with(f: impl FnOnce(&mut ServeConfig)) -> TestApp {
+    let mut cfg = ServeConfig::with_models(vec![models_dir()]);
+    cfg.ort_lib = Some(ort_lib());
+    cfg.workers = 2;
+    f(&mut cfg);
+    let app = Application::build(cfg).await.expect("app builds");
+    let base = format!("http://127.0.0.1:{}", app.port());
+    let (tx, rx) = oneshot::channel::<()>();
+    let handle = tokio::spawn(app.run(async {
+        let _ = rx.await;
+    }));
+    TestApp {
+        base,
+        client: reqwest::Client::new(),
+        stop: Some(tx),
+        handle,
+    }
+}
+
+pub async fn spawn_app() -> TestApp {
+    spawn_app_with(|_| {}).await
+}
+
+fn nominal(scenario: &str) -> Value {
+    json!({
+        "scenario": scenario,
+        "situation": {
+            "uavs": [{"x_km": 40.0, "y_km": 40.0}, {"x_km": 30.0, "y_km": 30.0}],
+            "sams": [{"x_km": 80.0, "y_km": 80.0}]
+        }
+    })
+}
+
+async fn problem(resp: reqwest::Response, status: StatusCode) -> Value {
+    assert_eq!(resp.status(), status);
+    let ct = resp
+        .headers()
+        .get("content-type")
+        .unwrap()
+        .to_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        ct.starts_with("application/problem+json"),
+        "content type {ct}"
+    );
+    let v: Value = resp.json().await.unwrap();
+    assert_eq!(v["status"], status.as_u16());
+    assert!(v["type"]
+        .as_str()
+        .unwrap()
+        .starts_with("urn:sead-planner:problem:"));
+    assert!(!v["detail"].as_str().unwrap().is_empty());
+    v
+}
+
+#[tokio::test]
+async fn nominal_plans_succeed_for_both_scenarios_and_are_deterministic() {
+    let app = spawn_app().await;
+    for scenario in ["fighter-jammer", "fighter-decoy"] {
+        let resp = app.post_plan(&nominal(scenario)).await;
+        assert_eq!(resp.status(), StatusCode::OK, "{scenario}");
+        let text = resp.text().await.unwrap();
+        let plan: Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(
+            plan["outcome"]["status"], "success",
+            "{scenario}: {}",
+            plan["outcome"]
+        );
+        assert_eq!(plan["scenario"], scenario);
+        assert_eq!(plan["model"]["name"], scenario);
+        assert_eq!(plan["model"]["sha256"].as_str().unwrap().len(), 64);
+        let steps = plan["steps"].as_u64().unwrap();
+        assert_eq!(plan["decisions"].as_array().unwrap().len() as u64, steps);
+        assert_eq!(plan["mission_time_s"].as_f64().unwrap(), steps as f64 * 4.0);
+        let c = &plan["decisions"][0]["commands"][0];
+        assert!((0.0..360.0).contains(&c["heading_compass_deg"].as_f64().unwrap()));
+        assert!(
+            c["speed_mps"].as_f64().unwrap() > 0.0 && c["speed_mps"].as_f64().unwrap() <= 250.0
+        );
+        assert!(plan["events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["kind"] == "sam_destroyed"));
+        let track = plan["trajectory"][0]["points"].as_array().unwrap();
+        assert_eq!(track[0]["x_km"], 40.0);
+        let wps = plan["waypoints"][0]["waypoints"].as_array().unwrap();
+        assert!(wps.len() >= 2 && wps.len() <= track.len());
+        assert_eq!(wps.last().unwrap()["x_km"], track.last().unwrap()["x_km"]);
+        // Same input, same output, bit for bit.
+        let again = app
+            .post_plan(&nominal(scenario))
+            .await
+            .text()
+            .await
+            .unwrap();
+        assert_eq!(text, again);
+    }
+}
+
+#[tokio::test]
+async fn every_error_class_answers_with_its_status_and_problem_shape() {
+    let app = spawn_app_with(|c| {
+        c.max_body_bytes = 4096;
+        c.max_steps = 2000;
+    })
+    .await;
+    let url = format!("{}/plan", app.base);
+    // Malformed JSON → 400.
+    let r = app
+        .client
+        .post(&url)
+        .header("content-type", "application/json")
+        .body("{\"scenario\": ")
+        .send()
+        .await
+        .unwrap();
+    problem(r, StatusCode::BAD_REQUEST).await;
+    // Wrong content type → 415.
+    let r = app
+        .client
+        .post(&url)
+        .header("content-type", "text/plain")
+        .body("hello")
+        .send()
+        .await
+        .unwrap();
+    problem(r, StatusCode::UNSUPPORTED_MEDIA_TYPE).await;
+    // Wrong shape → 422.
+    let r = app
+        .post_plan(&json!({"scenario": "fighter-jammer", "situation": {"uavs": "no"}}))
+        .await;
+    problem(r, StatusCode::UNPROCESSABLE_ENTITY).await;
+    // Invalid situation → 422 naming each field.
+    let mut bad = nominal("fighter-jammer");
+    bad["situation"]["uavs"][0] = json!({"x_km": 70.0, "y_km": 70.0});
+    bad["situation"]["uavs"][1] = json!({"x_km": 130.0, "y_km": 5.0});
+    bad["max_steps"] = json!(999999);
+    let v = problem(app.post_plan(&bad).await, StatusCode::UNPROCESSABLE_ENTITY).await;
+    let fields: Vec<&str> = v["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["field"].as_str().unwrap())
+        .collect();
+    assert!(fields.contains(&"situation.uavs[0]"), "{v}");
+    assert!(fields.contains(&"situation.uavs[1]"), "{v}");
+    assert!(fields.contains(&"max_steps"), "{v}");
+    assert!(v["errors"].to_string().contains("inside its 40 km range"));
+    // Wrong unit count → 422.
+    let mut short = nominal("fighter-decoy");
+    short["situation"]["uavs"] = json!([{"x_km": 40.0, "y_km": 40.0}]);
+    let v = problem(
+        app.post_plan(&short).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    )
+    .await;
+    assert!(
+        v["errors"]
+            .to_string()
+            .contains("needs 2 UAVs (fighter, decoy)"),
+        "{v}"
+    );
+    // Unknown scenario / model → 404.
+    let mut unknown = nominal("two-sams");
+    problem(app.post_plan(&unknown).await, StatusCode::NOT_FOUND).await;
+    unknown["model"] = json!("nope");
+    problem(app.post_plan(&unknown).await, StatusCode::NOT_FOUND).await;
+    problem(app.get("/models/nope").await, StatusCode::NOT_FOUND).await;
+    problem(app.get("/no/such/route").await, StatusCode::NOT_FOUND).await;
+    // Body too large → 413.
+    let big = format!(
+        "{{\"scenario\": \"fighter-jammer\", \"pad\": \"{}\"}}",
+        "x".repeat(8192)
+    );
+    let r = app
+        .client
+        .post(&url)
+        .header("content-type", "application/json")
+        .body(big)
+        .send()
+        .await
+        .unwrap();
+    problem(r, StatusCode::PAYLOAD_TOO_LARGE).await;
+    // And the server is still fine.
+    assert_eq!(
+        app.post_plan(&nominal("fighter-jammer")).await.status(),
+        StatusCode::OK
+    );
+}
+
+#[tokio::test]
+async fn overload_answers_503_with_retry_after() {
+    let app = spawn_app_with(|c| {
+        c.max_in_flight = 1;
+        c.workers = 1;
+    })
+    .await;
+    // Many concurrent plans against one admission slot: some must be shed.
+    let mut tasks = Vec::new();
+    for _ in 0..32 {
+        let client = app.client.clone();
+        let url = format!("{}/plan", app.base);
+        let body = nominal("fighter-decoy");
+        tasks.push(tokio::spawn(async move {
+            client.post(url).json(&body).send().await.unwrap()
+        }));
+    }
+    let mut ok = 0;
+    let mut shed = 0;
+    for t in tasks {
+        let r = t.await.unwrap();
+        match r.status() {
+            StatusCode::OK => ok += 1,
+            StatusCode::SERVICE_UNAVAILABLE => {
+                assert_eq!(r.headers().get("retry-after").unwrap(), "1");
+                problem(r, StatusCode::SERVICE_UNAVAILABLE).await;
+                shed += 1;
+            }
+            s => panic!("unexpected {s}"),
+        }
+    }
+    assert!(ok >= 1, "admitted plans are answered");
+    assert!(
+        shed >= 1,
+        "overload is shed, not queued without bound ({ok} ok)"
+    );
+}
+
+#[tokio::test]
+async fn authentication_on_and_off() {
+    let open = spawn_app().await;
+    assert_eq!(open.get("/models").await.status(), StatusCode::OK);
+    let app = spawn_app_with(|c| c.auth_token = Some("s3cret-token".into())).await;
+    let r = app.get("/models").await;
+    assert_eq!(
+        r.headers().get("www-authenticate").unwrap(),
+        "Bearer realm=\"sead-planner\""
+    );
+    problem(r, StatusCode::UNAUTHORIZED).await;
+    let r = app
+        .client
+        .post(format!("{}/plan", app.base))
+        .bearer_auth("wrong")
+        .json(&nominal("fighter-jammer"))
+        .send()
+        .await
+        .unwrap();
+    problem(r, StatusCode::UNAUTHORIZED).await;
+    let r = app
+        .client
+        .post(format!("{}/plan", app.base))
+        .bearer_auth("s3cret-token")
+        .json(&nominal("fighter-jammer"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    // Probes stay open.
+    assert_eq!(app.get("/healthz").await.status(), StatusCode::OK);
+    assert_eq!(app.get("/readyz").await.status(), StatusCode::OK);
+    assert_eq!(app.get("/metrics").await.status(), StatusCode::OK);
+}
+
+#[tokio::test]
+async fn models_health_metrics_and_docs() {
+    let app = spawn_app().await;
+    let v: Value = app.get("/models").await.json().await.unwrap();
+    let names: Vec<&str> = v["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert!(
+        names.contains(&"fighter-jammer") && names.contains(&"fighter-decoy"),
+        "{names:?}"
+    );
+    let m: Value = app
+        .get("/models/fighter-jammer")
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(m["observation"], "markov/1");
+    assert_eq!(m["obs_dim"], 22);
+    assert!(m["eval"]["sets"].is_array());
+    let h: Value = app.get("/readyz").await.json().await.unwrap();
+    assert_eq!(h["status"], "ready");
+    app.post_plan(&nominal("fighter-jammer")).await;
+    let text = app.get("/metrics").await.text().await.unwrap();
+    assert!(text.contains("sead_plans_total"), "{text}");
+    assert!(text.contains("sead_http_request_duration_seconds"));
+    let spec: Value = app.get("/openapi.json").await.json().await.unwrap();
+    assert!(spec["paths"]["/plan"]["post"].is_object());
+    let docs = app.get("/docs/").await;
+    assert_eq!(docs.status(), StatusCode::OK);
+    assert!(docs.text().await.unwrap().contains("swagger"));
+}
+
+#[tokio::test]
+async fn the_committed_spec_matches_the_code() {
+    let committed = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("openapi/openapi.json"),
+    )
+    .expect("openapi/openapi.json (regenerate: cargo run -- openapi > openapi/openapi.json)");
+    assert!(
+        committed == sead_planner::service::openapi::openapi_json(),
+        "openapi/openapi.json is stale: regenerate with `cargo run -- openapi > openapi/openapi.json`"
+    );
+}
+
+#[tokio::test]
+async fn readiness_goes_false_during_shutdown_and_in_flight_plans_finish() {
+    let mut app = spawn_app_with(|c| c.drain_s = 1.5).await;
+    assert_eq!(app.get("/readyz").await.status(), StatusCode::OK);
+    app.stop.take().unwrap().send(()).unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    problem(app.get("/readyz").await, StatusCode::SERVICE_UNAVAILABLE).await;
+    assert_eq!(
+        app.get("/healthz").await.status(),
+        StatusCode::OK,
+        "still alive while draining"
+    );
+    let r = app.post_plan(&nominal("fighter-jammer")).await;
+    problem(r, StatusCode::SERVICE_UNAVAILABLE).await;
+    let done = tokio::time::timeout(Duration::from_secs(10), app.handle).await;
+    assert!(done.is_ok(), "the server exits after draining");
+}
+
+#[tokio::test]
+async fn start_up_fails_fast_with_the_reason() {
+    let mut cfg = ServeConfig::with_models(vec![models_dir()]);
+    cfg.ort_lib = Some(ort_lib());
+    cfg.models = vec!["/nonexistent/models".into()];
+    let err = Application::build(cfg).await.err().unwrap();
+    assert!(err.to_string().contains("does not exist"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("broken.onnx"), b"not a model").unwrap();
+    let mut cfg = ServeConfig::with_models(vec![dir.path().to_path_buf()]);
+    cfg.ort_lib = Some(ort_lib());
+    let err = format!("{:#}", Application::build(cfg).await.err().unwrap());
+    assert!(
+        err.contains("broken.onnx") && err.contains("not a valid ONNX model"),
+        "{err}"
+    );
+}
