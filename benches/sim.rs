@@ -78,5 +78,34 @@ fn inference(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, env_steps, inference);
+fn plans(c: &mut Criterion) {
+    use sead_planner::planner::{plan, Scripted};
+    use sead_planner::sim::Situation;
+    let lib = std::env::var_os("SEAD_ORT_LIB")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(".cache/onnxruntime/libonnxruntime.so")
+        });
+    let env = init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh");
+    let mut g = c.benchmark_group("plan");
+    for name in ["fighter-jammer", "fighter-decoy"] {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("models/{name}.onnx"));
+        let policy = OnnxPolicy::load(env, &path, 1).unwrap();
+        let sc = policy.scenario().clone();
+        let situation = Situation::nominal(&sc);
+        let steps = plan(&sc, &situation, &policy).unwrap().steps;
+        eprintln!("plan/{name}: nominal plan has {steps} steps");
+        g.bench_function(format!("onnx_nominal/{name}"), |b| {
+            b.iter(|| plan(&sc, black_box(&situation), &policy).unwrap().steps)
+        });
+        g.bench_function(format!("scripted_nominal/{name}"), |b| {
+            b.iter(|| plan(&sc, black_box(&situation), &Scripted).unwrap().steps)
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, env_steps, inference, plans);
 criterion_main!(benches);

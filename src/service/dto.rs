@@ -12,10 +12,10 @@ use crate::sim::{EventKind, Failure, Outcome, Scenario};
 #[serde(deny_unknown_fields)]
 pub struct PositionKm {
     /// East, km.
-    #[schema(example = 40.0)]
+    #[schema(example = 40.0, minimum = 0.0, maximum = 100.0)]
     pub x_km: f64,
     /// North, km.
-    #[schema(example = 40.0)]
+    #[schema(example = 40.0, minimum = 0.0, maximum = 100.0)]
     pub y_km: f64,
 }
 
@@ -54,7 +54,8 @@ pub struct PlanRequest {
     pub max_steps: Option<u32>,
     /// `true` (default): the policy mean. `false`: sample from the policy with `seed`.
     pub deterministic: Option<bool>,
-    /// Seed of the sampled actions when `deterministic` is false.
+    /// Seed of the sampled actions when `deterministic` is false (0 to 2⁶³ − 1).
+    #[schema(minimum = 0, maximum = 9_223_372_036_854_775_807_i64)]
     pub seed: Option<u64>,
 }
 

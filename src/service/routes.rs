@@ -162,6 +162,12 @@ pub async fn post_plan(
             scenario.max_steps = m;
         }
     }
+    if req.seed.is_some_and(|s| s > i64::MAX as u64) {
+        errors.push(FieldError {
+            field: "seed".into(),
+            message: format!("must be between 0 and {}", i64::MAX),
+        });
+    }
     let deterministic = req.deterministic.unwrap_or(true);
     if !deterministic && policy.meta().log_std.is_none() {
         errors.push(FieldError {
