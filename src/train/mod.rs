@@ -7,6 +7,7 @@
 //! * [`common`] — Adam, clipping, running statistics, rollouts, GAE, the losses.
 //! * [`ppo`], [`a2c`], [`trpo`] — one update rule per algorithm.
 //! * [`bc`] — optional warm start: behaviour cloning of the scripted tactic.
+//! * [`plot`] — learning curves (mean ± std over seeds) as CSV and SVG.
 //! * [`run`] — the training loop: metrics CSV, progress, evaluation, checkpoints.
 
 pub mod a2c;
@@ -14,6 +15,7 @@ pub mod bc;
 pub mod common;
 pub mod config;
 pub mod grad;
+pub mod plot;
 pub mod ppo;
 pub mod run;
 pub mod trpo;

@@ -388,3 +388,36 @@ async fn start_up_fails_fast_with_the_reason() {
         "{err}"
     );
 }
+
+#[tokio::test]
+async fn request_timeout_is_a_problem_408() {
+    let app = spawn_app_with(|c| c.request_timeout_s = 0.000_001).await;
+    let r = app.post_plan(&nominal("fighter-decoy")).await;
+    problem(r, StatusCode::REQUEST_TIMEOUT).await;
+}
+
+#[tokio::test]
+async fn sampled_plans_are_reproducible_by_seed() {
+    let app = spawn_app().await;
+    let mut body = nominal("fighter-jammer");
+    body["deterministic"] = json!(false);
+    body["seed"] = json!(7);
+    let a = app.post_plan(&body).await.text().await.unwrap();
+    let b = app.post_plan(&body).await.text().await.unwrap();
+    assert_eq!(a, b, "same seed, same sampled plan");
+    let plan: Value = serde_json::from_str(&a).unwrap();
+    assert_eq!(plan["deterministic"], false);
+    body["seed"] = json!(8);
+    let c = app.post_plan(&body).await.text().await.unwrap();
+    assert_ne!(a, c, "another seed, another sample");
+    let det = app
+        .post_plan(&nominal("fighter-jammer"))
+        .await
+        .text()
+        .await
+        .unwrap();
+    assert_ne!(a, det);
+    body["seed"] = json!(u64::MAX);
+    let v = problem(app.post_plan(&body).await, StatusCode::UNPROCESSABLE_ENTITY).await;
+    assert_eq!(v["errors"][0]["field"], "seed");
+}
