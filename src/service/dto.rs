@@ -197,6 +197,24 @@ pub struct EventDto {
 
 /// A planned mission.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(example = json!({
+    "plan_id": "43faffaf821047cb9c9a5711d7a6f58c",
+    "scenario": "fighter-jammer",
+    "model": {"name": "fighter-jammer", "version": "1", "algorithm": "ppo+bc",
+              "sha256": "f525c59cfaf4c9663e267ba335229101930f5498c671b518f2891433d424c05e"},
+    "deterministic": true,
+    "outcome": {"status": "success", "reason": null, "uav": null, "by_sam": null},
+    "steps": 34, "dt_s": 4.0, "mission_time_s": 136.0,
+    "decisions": [{"step": 1, "t_start_s": 0.0, "commands": [
+        {"uav": 0, "role": "fighter", "heading_compass_deg": 67.115, "heading_math_rad": 0.3994, "speed_mps": 250.0},
+        {"uav": 1, "role": "jammer", "heading_compass_deg": 54.107, "heading_math_rad": 0.6264, "speed_mps": 250.0}]}],
+    "trajectory": [{"uav": 0, "role": "fighter", "points": [{"t_s": 0.0, "x_km": 40.0, "y_km": 40.0}, {"t_s": 4.0, "x_km": 40.921, "y_km": 40.389}]}],
+    "events": [{"step": 21, "time_s": 84.0, "kind": "jamming_on", "sam": 0, "uav": null},
+               {"step": 34, "time_s": 136.0, "kind": "sam_destroyed", "sam": 0, "uav": 0}],
+    "waypoints": [{"uav": 0, "role": "fighter", "waypoints": [
+        {"t_s": 0.0, "x_km": 40.0, "y_km": 40.0, "speed_mps": 0.0},
+        {"t_s": 16.0, "x_km": 43.746, "y_km": 41.397, "speed_mps": 250.0}]}]
+}))]
 pub struct PlanResponse {
     /// Identifier of this plan: a hash of the request and the model, so the same input
     /// gives the same id.
@@ -355,6 +373,16 @@ pub fn plan_response(
 
 /// A loaded model as `GET /models` lists it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(example = json!({
+    "name": "fighter-decoy", "version": "1", "scenario": "fighter-decoy", "default_for_scenario": true,
+    "algorithm": "ppo+bc", "sha256": "ba21b7d2559ef6eaa1eb31489cc36c2afbb4a57b5e01c11e7c49764955d089a6",
+    "observation": "markov/1", "obs_dim": 22,
+    "action_layout": "v1:fighter.heading,fighter.speed,decoy.heading,decoy.speed", "act_dim": 4,
+    "train_seed": 1, "train_steps": 1000448,
+    "eval": {"scenario": "fighter-decoy", "policy": "ppo", "seed": 6822363689211920385_u64,
+             "sets": [{"name": "local", "episodes": 1000, "success": 1000, "success_rate": 1.0,
+                       "shot_down": 0, "left_map": 0, "truncated": 0, "mean_steps_to_success": 54.8}]}
+}))]
 pub struct ModelInfoDto {
     /// Model name.
     pub name: String,
@@ -387,6 +415,10 @@ pub struct ModelInfoDto {
 
 /// `GET /models`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(example = json!({"models": [{"name": "fighter-jammer", "version": "1", "scenario": "fighter-jammer",
+    "default_for_scenario": true, "algorithm": "ppo+bc", "sha256": "f525c59cfaf4c9663e267ba335229101930f5498c671b518f2891433d424c05e",
+    "observation": "markov/1", "obs_dim": 22, "action_layout": "v1:fighter.heading,fighter.speed,jammer.heading,jammer.speed",
+    "act_dim": 4, "train_seed": 1, "train_steps": 1000448, "eval": null}]}))]
 pub struct ModelList {
     /// The loaded models.
     pub models: Vec<ModelInfoDto>,
@@ -394,6 +426,7 @@ pub struct ModelList {
 
 /// `GET /healthz` and `GET /readyz`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(example = json!({"status": "ready", "models": 2}))]
 pub struct Health {
     /// `ok`, `ready`, `draining` or `not_ready`.
     #[schema(example = "ready")]

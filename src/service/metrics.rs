@@ -1,5 +1,5 @@
 //! Prometheus metrics: request counts and latencies per route, plans by outcome, steps
-//! simulated, inference time, plans in flight. The recorder is process-wide (the
+//! simulated, rollout and inference time per plan, plans in flight. The recorder is process-wide (the
 //! `metrics` facade allows one), installed once and shared by every `Application`.
 
 use std::sync::OnceLock;

@@ -226,13 +226,15 @@ pub async fn post_plan(
     let pol = policy.clone();
     let result = tokio::task::spawn_blocking(move || {
         let t0 = Instant::now();
+        let timed = Timed::new(pol.as_ref());
         let out = if deterministic {
-            plan(&sc, &situation, pol.as_ref())
+            plan(&sc, &situation, &timed)
         } else {
             let log_std = pol.meta().log_std.clone().unwrap_or_default();
-            let stochastic = Stochastic::new(pol.as_ref(), log_std, seed);
+            let stochastic = Stochastic::new(&timed, log_std, seed);
             plan(&sc, &situation, &stochastic as &dyn Controller)
         };
+        metrics::histogram!("sead_inference_seconds").record(timed.total().as_secs_f64());
         (out, t0.elapsed())
     })
     .await
@@ -262,6 +264,34 @@ pub async fn post_plan(
         deterministic,
         &p,
     )))
+}
+
+/// A controller that sums the time spent inside another (ONNX inference), for the
+/// `sead_inference_seconds` metric.
+struct Timed<'a> {
+    inner: &'a dyn Controller,
+    total: std::cell::Cell<std::time::Duration>,
+}
+
+impl<'a> Timed<'a> {
+    fn new(inner: &'a dyn Controller) -> Self {
+        Timed {
+            inner,
+            total: std::cell::Cell::new(std::time::Duration::ZERO),
+        }
+    }
+    fn total(&self) -> std::time::Duration {
+        self.total.get()
+    }
+}
+
+impl Controller for Timed<'_> {
+    fn act(&self, env: &crate::sim::Env, obs: &[f32]) -> Result<Vec<f32>, PlanError> {
+        let t0 = Instant::now();
+        let a = self.inner.act(env, obs);
+        self.total.set(self.total.get() + t0.elapsed());
+        a
+    }
 }
 
 struct Guard<F: FnMut()>(F);
