@@ -208,14 +208,14 @@ pub async fn post_plan(
     tracing::Span::current().record("plan_id", plan_id.as_str());
 
     // Admission, then a worker, then the rollout on the blocking pool.
-    let _admitted = state
+    let admitted = state
         .admission
         .clone()
         .try_acquire_owned()
         .map_err(|_| ApiError::Overloaded(state.max_in_flight))?;
     metrics::gauge!("sead_plans_in_flight").increment(1.0);
     let _in_flight = scopeguard(|| metrics::gauge!("sead_plans_in_flight").decrement(1.0));
-    let _worker = state
+    let worker = state
         .workers
         .clone()
         .acquire_owned()
@@ -224,7 +224,11 @@ pub async fn post_plan(
     let seed = req.seed.unwrap_or(0);
     let sc = scenario.clone();
     let pol = policy.clone();
+    // The permits move into the task: if the request times out and this future is
+    // dropped, the rollout still runs to its end on the blocking pool, and its worker
+    // stays taken until then, so timeouts cannot over-subscribe the CPU.
     let result = tokio::task::spawn_blocking(move || {
+        let _permits = (admitted, worker);
         let t0 = Instant::now();
         let timed = Timed::new(pol.as_ref());
         let out = if deterministic {

@@ -241,7 +241,7 @@ async fn overload_answers_503_with_retry_after() {
     .await;
     // Many concurrent plans against one admission slot: some must be shed.
     let mut tasks = Vec::new();
-    for _ in 0..32 {
+    for _ in 0..64 {
         let client = app.client.clone();
         let url = format!("{}/plan", app.base);
         let body = nominal("fighter-decoy");
@@ -391,9 +391,35 @@ async fn start_up_fails_fast_with_the_reason() {
 
 #[tokio::test]
 async fn request_timeout_is_a_problem_408() {
-    let app = spawn_app_with(|c| c.request_timeout_s = 0.000_001).await;
-    let r = app.post_plan(&nominal("fighter-decoy")).await;
-    problem(r, StatusCode::REQUEST_TIMEOUT).await;
+    // One worker, a 3 ms timeout and 40 plans at once (≈ 0.3 ms of CPU each): the ones
+    // queued longest time out.
+    let app = spawn_app_with(|c| {
+        c.workers = 1;
+        c.request_timeout_s = 0.003;
+    })
+    .await;
+    let mut tasks = Vec::new();
+    for _ in 0..40 {
+        let client = app.client.clone();
+        let url = format!("{}/plan", app.base);
+        let body = nominal("fighter-decoy");
+        tasks.push(tokio::spawn(async move {
+            client.post(url).json(&body).send().await.unwrap()
+        }));
+    }
+    let mut timed_out = 0;
+    for t in tasks {
+        let r = t.await.unwrap();
+        match r.status() {
+            StatusCode::OK => {}
+            StatusCode::REQUEST_TIMEOUT => {
+                problem(r, StatusCode::REQUEST_TIMEOUT).await;
+                timed_out += 1;
+            }
+            s => panic!("unexpected {s}"),
+        }
+    }
+    assert!(timed_out >= 1, "queued plans past the timeout answer 408");
 }
 
 #[tokio::test]
