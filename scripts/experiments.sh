@@ -13,9 +13,11 @@ jobs="${JOBS:-2}"
 steps_alg="${STEPS_ALG:-1000000}"
 steps_abl="${STEPS_ABL:-500000}"
 cargo build --release --locked --quiet
-bin=./target/release/sead-planner
 exp=runs/exp
 mkdir -p "$exp/configs" docs/experiments
+# A private copy, so rebuilding while the runs go on cannot swap the binary under them.
+cp target/release/sead-planner "$exp/sead-planner"
+bin=./$exp/sead-planner
 
 list=$(mktemp)
 for sc in fighter-jammer fighter-decoy; do

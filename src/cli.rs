@@ -187,6 +187,12 @@ pub struct SimulateArgs {
     /// Print the whole plan as JSON instead of a summary.
     #[arg(long)]
     pub json: bool,
+    /// Also draw the plan as an SVG picture to this file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Also draw the plan as a PNG picture to this file (feature `png`).
+    #[arg(long)]
+    pub png: Option<PathBuf>,
     /// ONNX Runtime shared library.
     #[arg(long, env = "SEAD_ORT_LIB")]
     pub ort_lib: Option<PathBuf>,
@@ -320,6 +326,30 @@ fn simulate(args: SimulateArgs) -> Result<()> {
         )
     };
     let plan = plan(&scenario, &situation, controller)?;
+    if args.svg.is_some() || args.png.is_some() {
+        let svg = crate::render::plan_svg(
+            &scenario,
+            &situation,
+            &plan,
+            &format!("{} — {label}", scenario.name),
+        );
+        if let Some(path) = &args.svg {
+            std::fs::write(path, &svg).with_context(|| format!("writing {}", path.display()))?;
+        }
+        if let Some(path) = &args.png {
+            #[cfg(feature = "png")]
+            std::fs::write(
+                path,
+                crate::render::svg_to_png(&svg).map_err(anyhow::Error::msg)?,
+            )
+            .with_context(|| format!("writing {}", path.display()))?;
+            #[cfg(not(feature = "png"))]
+            bail!(
+                "--png needs the `png` feature ({} not written)",
+                path.display()
+            );
+        }
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&plan)?);
     } else {

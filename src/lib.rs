@@ -14,14 +14,18 @@
 //!   the ONNX Runtime loader that checks a model before serving it.
 //! * [`eval`] — the evaluation protocol: held-out sets, success rates, breakdowns.
 //! * [`train`] — (feature `train`) PPO, A2C and TRPO trainers.
+//! * [`render`] — SVG (and PNG) pictures of plans in the paper's style.
+//! * [`geo`] — plans as GeoJSON, placed on the Earth by a geographic origin.
 //! * [`planner`] — rolls a controller forward from a situation into a plan.
 //! * [`service`] — (feature `serve`) the HTTP planning service.
 //! * [`cli`] — the command-line interface behind the binary.
 
 pub mod cli;
 pub mod eval;
+pub mod geo;
 pub mod planner;
 pub mod policy;
+pub mod render;
 pub mod rng;
 #[cfg(feature = "serve")]
 pub mod service;

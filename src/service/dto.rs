@@ -57,6 +57,171 @@ pub struct PlanRequest {
     /// Seed of the sampled actions when `deterministic` is false (0 to 2⁶³ − 1).
     #[schema(minimum = 0, maximum = 9_223_372_036_854_775_807_i64)]
     pub seed: Option<u64>,
+    /// Where the map's (0, 0) corner is on the Earth; needed for GeoJSON output
+    /// (`POST /plan?format=geojson`), ignored otherwise.
+    pub origin: Option<GeoOriginDto>,
+}
+
+/// Latitude and longitude of the map's (0, 0) corner (WGS 84 degrees). The map's x
+/// axis points east and y north from there.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"lat_deg": 54.3, "lon_deg": 10.1}))]
+pub struct GeoOriginDto {
+    /// Latitude, degrees north, [-80, 80].
+    #[schema(example = 54.3, minimum = -80.0, maximum = 80.0)]
+    pub lat_deg: f64,
+    /// Longitude, degrees east, [-180, 180].
+    #[schema(example = 10.1, minimum = -180.0, maximum = 180.0)]
+    pub lon_deg: f64,
+}
+
+/// Output format of `POST /plan`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum PlanFormat {
+    /// The plan as JSON ([`PlanResponse`]).
+    #[default]
+    Json,
+    /// The plan as a GeoJSON FeatureCollection (RFC 7946); needs `origin`.
+    Geojson,
+}
+
+/// Query parameters of `POST /plan`.
+#[derive(Debug, Clone, Copy, Default, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct PlanQuery {
+    /// `json` (default) or `geojson` (a FeatureCollection; the request needs `origin`).
+    /// `Accept: application/geo+json` asks for GeoJSON too.
+    pub format: Option<PlanFormat>,
+}
+
+/// A GeoJSON FeatureCollection of a plan (RFC 7946, `application/geo+json`): per UAV a
+/// `LineString` track (`properties.times_s` gives each vertex's time) and a `Point`
+/// start, a `Point` per SAM site and per event (with `time_s`), a `Polygon` per range
+/// ring. `properties.feature` is `track`, `start`, `sam`, `event` or `ring`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(example = json!({
+    "type": "FeatureCollection",
+    "plan_id": "43faffaf821047cb9c9a5711d7a6f58c",
+    "scenario": "fighter-jammer",
+    "outcome": "success",
+    "origin": {"lat_deg": 54.3, "lon_deg": 10.1},
+    "features": [
+        {"type": "Feature", "geometry": {"type": "LineString", "coordinates": [[10.7152606, 54.6597288], [10.7294783, 54.6632272]]},
+         "properties": {"feature": "track", "uav": 0, "role": "fighter", "times_s": [0.0, 4.0]}},
+        {"type": "Feature", "geometry": {"type": "Point", "coordinates": [11.339935, 55.0194576]},
+         "properties": {"feature": "event", "kind": "sam_destroyed", "label": "SAM destroyed", "step": 34, "time_s": 136.0}}
+    ]
+}))]
+pub struct PlanGeoJson {
+    /// Always `FeatureCollection`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// The plan's id, as in the JSON form.
+    pub plan_id: String,
+    /// Scenario.
+    pub scenario: String,
+    /// `success`, `shot_down`, `left_map` or `truncated`.
+    pub outcome: String,
+    /// The origin used.
+    pub origin: GeoOriginDto,
+    /// The features.
+    #[schema(value_type = Vec<Object>)]
+    pub features: Vec<serde_json::Value>,
+}
+
+/// A UAV of a scenario, as `GET /scenarios` describes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct UavInfo {
+    /// `fighter`, `jammer` or `decoy`.
+    pub role: String,
+    /// Maximum speed, m/s.
+    pub max_speed_mps: f64,
+    /// Attack range (fighter) or jam range (jammer), km; 0 for a decoy.
+    pub range_km: f64,
+    /// Nominal start.
+    pub nominal_start: PositionKm,
+}
+
+/// A SAM site of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SamInfo {
+    /// Engagement range, km.
+    pub range_km: f64,
+    /// Engagement range while jammed, km (equal to `range_km` where jamming has no effect).
+    pub jammed_range_km: f64,
+    /// Nominal position.
+    pub nominal_pos: PositionKm,
+}
+
+/// A scenario the service plans, with the units a situation must place.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(example = json!({
+    "name": "fighter-jammer", "model": "fighter-jammer", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000,
+    "uavs": [{"role": "fighter", "max_speed_mps": 250.0, "range_km": 30.0, "nominal_start": {"x_km": 40.0, "y_km": 40.0}},
+             {"role": "jammer", "max_speed_mps": 250.0, "range_km": 50.0, "nominal_start": {"x_km": 30.0, "y_km": 30.0}}],
+    "sams": [{"range_km": 40.0, "jammed_range_km": 25.0, "nominal_pos": {"x_km": 80.0, "y_km": 80.0}}]
+}))]
+pub struct ScenarioInfo {
+    /// Scenario name.
+    pub name: String,
+    /// Its default model.
+    pub model: String,
+    /// Side of the square map, km.
+    pub map_size_km: f64,
+    /// Seconds per decision step.
+    pub dt_s: f64,
+    /// Default step cap.
+    pub max_steps: u32,
+    /// UAVs, in the order `situation.uavs` takes them.
+    pub uavs: Vec<UavInfo>,
+    /// SAM sites, in the order `situation.sams` takes them.
+    pub sams: Vec<SamInfo>,
+}
+
+/// `GET /scenarios`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ScenarioList {
+    /// The scenarios served.
+    pub scenarios: Vec<ScenarioInfo>,
+}
+
+fn pos(p: [f64; 2]) -> PositionKm {
+    PositionKm {
+        x_km: p[0],
+        y_km: p[1],
+    }
+}
+
+/// Describes a scenario served by `model`.
+pub fn scenario_info(s: &Scenario, model: &str) -> ScenarioInfo {
+    ScenarioInfo {
+        name: s.name.clone(),
+        model: model.to_string(),
+        map_size_km: s.map_size_km,
+        dt_s: s.dt_s,
+        max_steps: s.max_steps,
+        uavs: s
+            .uavs
+            .iter()
+            .map(|u| UavInfo {
+                role: u.role.as_str().to_string(),
+                max_speed_mps: u.max_speed_mps,
+                range_km: u.range_km,
+                nominal_start: pos(u.nominal_start),
+            })
+            .collect(),
+        sams: s
+            .sams
+            .iter()
+            .map(|m| SamInfo {
+                range_km: m.range_km,
+                jammed_range_km: m.jammed_range_km,
+                nominal_pos: pos(m.nominal_pos),
+            })
+            .collect(),
+    }
 }
 
 /// The model that made a plan.

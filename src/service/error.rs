@@ -56,6 +56,12 @@ pub enum ApiError {
     /// JSON of the wrong shape (missing or mistyped fields).
     #[error("request body does not match the schema: {0}")]
     Schema(String),
+    /// A query parameter is malformed or unknown.
+    #[error("invalid query: {0}")]
+    BadQuery(String),
+    /// None of the media types the client accepts can be produced.
+    #[error("cannot produce any media type the Accept header allows; available: {0}")]
+    NotAcceptable(&'static str),
     /// The content type is not JSON.
     #[error("expected Content-Type: application/json")]
     UnsupportedMediaType,
@@ -92,6 +98,12 @@ impl ApiError {
                 StatusCode::UNPROCESSABLE_ENTITY,
                 "invalid-request",
                 "Invalid request",
+            ),
+            ApiError::BadQuery(_) => (StatusCode::BAD_REQUEST, "invalid-query", "Invalid query"),
+            ApiError::NotAcceptable(_) => (
+                StatusCode::NOT_ACCEPTABLE,
+                "not-acceptable",
+                "Not acceptable",
             ),
             ApiError::UnsupportedMediaType => (
                 StatusCode::UNSUPPORTED_MEDIA_TYPE,

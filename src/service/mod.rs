@@ -12,6 +12,7 @@
 //! * [`routes`] — the handlers.
 //! * [`openapi`] — the OpenAPI document.
 //! * [`metrics`] — Prometheus metrics.
+//! * [`page`] — the planning page at `/`, its assets compiled into the binary.
 //!
 //! CPU work (rollouts and ONNX inference) runs on tokio's blocking pool, bounded by a
 //! semaphore of `workers` permits; the async threads only parse, validate and answer.
@@ -21,6 +22,7 @@ pub mod dto;
 pub mod error;
 pub mod metrics;
 pub mod openapi;
+pub mod page;
 pub mod routes;
 pub mod startup;
 pub mod state;

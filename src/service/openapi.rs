@@ -6,8 +6,9 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
 use utoipa::{Modify, OpenApi};
 
 use super::dto::{
-    CommandDto, DecisionDto, EventDto, Health, ModelInfoDto, ModelList, ModelRef, OutcomeDto,
-    PlanRequest, PlanResponse, PositionKm, RouteDto, SituationDto, TrackDto, TrackPoint, Waypoint,
+    CommandDto, DecisionDto, EventDto, GeoOriginDto, Health, ModelInfoDto, ModelList, ModelRef,
+    OutcomeDto, PlanFormat, PlanGeoJson, PlanRequest, PlanResponse, PositionKm, RouteDto, SamInfo,
+    ScenarioInfo, ScenarioList, SituationDto, TrackDto, TrackPoint, UavInfo, Waypoint,
 };
 use super::error::{FieldError, Problem};
 
@@ -28,11 +29,13 @@ impl Modify for BearerAuth {
 #[openapi(
     info(
         title = "sead-planner",
-        description = "UAV SEAD mission planning: post an initial situation, get the decision sequence a trained PPO policy flies in the simulator. Bearer authentication of /plan and /models is optional (off unless the server is given tokens).",
+        description = "UAV SEAD mission planning: post an initial situation, get the decision sequence a trained PPO policy flies in the simulator. Pictures of plans (SVG/PNG) from /plan/render, GeoJSON from /plan?format=geojson, a planning page at /. Bearer authentication of /plan, /plan/render, /scenarios and /models is optional (off unless the server is given tokens).",
         license(name = "MIT OR Apache-2.0")
     ),
     paths(
         super::routes::post_plan,
+        super::routes::post_plan_render,
+        super::routes::list_scenarios,
         super::routes::list_models,
         super::routes::get_model,
         super::routes::healthz,
@@ -41,7 +44,8 @@ impl Modify for BearerAuth {
     ),
     components(schemas(
         PlanRequest, SituationDto, PositionKm, PlanResponse, ModelRef, OutcomeDto, DecisionDto, CommandDto, TrackDto,
-        TrackPoint, RouteDto, Waypoint, EventDto, ModelList, ModelInfoDto, Health, Problem, FieldError
+        TrackPoint, RouteDto, Waypoint, EventDto, ModelList, ModelInfoDto, Health, Problem, FieldError,
+        GeoOriginDto, PlanFormat, PlanGeoJson, ScenarioList, ScenarioInfo, UavInfo, SamInfo
     )),
     modifiers(&BearerAuth),
     tags(

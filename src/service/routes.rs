@@ -7,19 +7,22 @@ use std::time::Instant;
 use axum::body::Body;
 use axum::extract::rejection::JsonRejection;
 use axum::extract::{FromRequest, Path, Request, State};
-use axum::http::{header, StatusCode};
+use axum::http::{header, HeaderMap, StatusCode};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use sha2::{Digest, Sha256};
 
 use super::dto::{
-    plan_response, Health, ModelInfoDto, ModelList, ModelRef, PlanRequest, PlanResponse,
+    plan_response, scenario_info, Health, ModelInfoDto, ModelList, ModelRef, PlanFormat,
+    PlanGeoJson, PlanQuery, PlanRequest, PlanResponse, ScenarioList,
 };
 use super::error::{ApiError, FieldError, Problem};
 use super::state::AppState;
-use crate::planner::{plan, Controller, PlanError, Stochastic};
+use crate::geo::{self, GeoOrigin};
+use crate::planner::{plan, Controller, Plan, PlanError, Stochastic};
 use crate::policy::OnnxPolicy;
+use crate::render;
 use crate::sim::Situation;
 
 /// `Json` whose rejections are [`ApiError`]s.
@@ -95,29 +98,47 @@ fn model_info(state: &AppState, p: &OnnxPolicy) -> ModelInfoDto {
     }
 }
 
-/// Plan a mission.
-#[utoipa::path(
-    post,
-    path = "/plan",
-    tag = "planning",
-    request_body = PlanRequest,
-    responses(
-        (status = 200, description = "The plan", body = PlanResponse),
-        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 401, description = "Missing or wrong bearer token (when authentication is on)", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "Unknown scenario or model", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "Request timeout", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid situation or options, each field named", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Overloaded or not ready; retry after the Retry-After seconds", body = Problem, content_type = "application/problem+json"),
-    ),
-    security((), ("bearer" = []))
-)]
-pub async fn post_plan(
-    State(state): State<AppState>,
-    AppJson(req): AppJson<PlanRequest>,
-) -> Result<Json<PlanResponse>, ApiError> {
+/// `Query` whose rejections are [`ApiError`]s.
+pub struct AppQuery<T>(pub T);
+
+impl<S, T> axum::extract::FromRequestParts<S> for AppQuery<T>
+where
+    T: serde::de::DeserializeOwned,
+    S: Send + Sync,
+{
+    type Rejection = ApiError;
+
+    async fn from_request_parts(
+        parts: &mut axum::http::request::Parts,
+        state: &S,
+    ) -> Result<Self, Self::Rejection> {
+        axum::extract::Query::<T>::from_request_parts(parts, state)
+            .await
+            .map(|q| AppQuery(q.0))
+            .map_err(|e| ApiError::BadQuery(e.body_text()))
+    }
+}
+
+/// A checked request, ready to roll out.
+struct Prepared {
+    plan_id: String,
+    policy: std::sync::Arc<OnnxPolicy>,
+    scenario: crate::sim::Scenario,
+    situation: Situation,
+    deterministic: bool,
+    seed: u64,
+    origin: Option<GeoOrigin>,
+}
+
+/// A finished plan with what produced it.
+struct Planned {
+    prep: Prepared,
+    plan: Plan,
+}
+
+/// Resolves the model and checks every field of the request, reporting every problem
+/// at once. `need_origin`: the output is GeoJSON, so `origin` is required.
+fn prepare(state: &AppState, req: &PlanRequest, need_origin: bool) -> Result<Prepared, ApiError> {
     if !state.ready.load(Ordering::SeqCst) {
         return Err(ApiError::NotReady);
     }
@@ -177,6 +198,29 @@ pub async fn post_plan(
             ),
         });
     }
+    let origin = match req.origin {
+        Some(o) => match GeoOrigin::new(o.lat_deg, o.lon_deg) {
+            Ok(o) => Some(o),
+            Err(bad) => {
+                errors.extend(bad.into_iter().map(|(f, message)| FieldError {
+                    field: format!("origin.{f}"),
+                    message,
+                }));
+                None
+            }
+        },
+        None => {
+            if need_origin {
+                errors.push(FieldError {
+                    field: "origin".into(),
+                    message: "GeoJSON output needs the map's geographic origin \
+                              ({\"lat_deg\": …, \"lon_deg\": …})"
+                        .into(),
+                });
+            }
+            None
+        }
+    };
     let situation = Situation {
         uavs: req
             .situation
@@ -200,14 +244,24 @@ pub async fn post_plan(
     if !errors.is_empty() {
         return Err(ApiError::InvalidSituation(errors));
     }
-
     let mut hasher = Sha256::new();
-    hasher.update(serde_json::to_vec(&req).map_err(|e| ApiError::Internal(e.to_string()))?);
+    hasher.update(serde_json::to_vec(req).map_err(|e| ApiError::Internal(e.to_string()))?);
     hasher.update(policy.sha256().as_bytes());
     let plan_id = format!("{:x}", hasher.finalize())[..32].to_string();
     tracing::Span::current().record("plan_id", plan_id.as_str());
+    Ok(Prepared {
+        plan_id,
+        policy,
+        scenario,
+        situation,
+        deterministic,
+        seed: req.seed.unwrap_or(0),
+        origin,
+    })
+}
 
-    // Admission, then a worker, then the rollout on the blocking pool.
+/// Admission, then a worker, then the rollout on the blocking pool; records metrics.
+async fn execute(state: &AppState, prep: Prepared) -> Result<Planned, ApiError> {
     let admitted = state
         .admission
         .clone()
@@ -221,9 +275,10 @@ pub async fn post_plan(
         .acquire_owned()
         .await
         .map_err(|e| ApiError::Internal(e.to_string()))?;
-    let seed = req.seed.unwrap_or(0);
-    let sc = scenario.clone();
-    let pol = policy.clone();
+    let sc = prep.scenario.clone();
+    let situation = prep.situation.clone();
+    let pol = prep.policy.clone();
+    let (deterministic, seed) = (prep.deterministic, prep.seed);
     // The permits move into the task: if the request times out and this future is
     // dropped, the rollout still runs to its end on the blocking pool, and its worker
     // stays taken until then, so timeouts cannot over-subscribe the CPU.
@@ -252,22 +307,210 @@ pub async fn post_plan(
         PlanError::Runtime(e) => ApiError::Internal(e.to_string()),
     })?;
     metrics::histogram!("sead_plan_compute_seconds").record(elapsed.as_secs_f64());
-    metrics::counter!("sead_plans_total", "scenario" => scenario.name.clone(), "outcome" => p.outcome.label()).increment(1);
+    metrics::counter!("sead_plans_total", "scenario" => prep.scenario.name.clone(), "outcome" => p.outcome.label()).increment(1);
     metrics::counter!("sead_steps_simulated_total").increment(p.steps as u64);
     tracing::info!(
-        plan_id,
+        plan_id = prep.plan_id,
         outcome = p.outcome.label(),
         steps = p.steps,
         compute_us = elapsed.as_micros() as u64,
         "planned"
     );
+    Ok(Planned { prep, plan: p })
+}
+
+/// Media types named in an `Accept` header, in order, without those refused by `q=0`.
+fn accepted(headers: &HeaderMap) -> Vec<String> {
+    headers
+        .get_all(header::ACCEPT)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(','))
+        .filter_map(|item| {
+            let mut parts = item.split(';').map(str::trim);
+            let media = parts.next()?.to_ascii_lowercase();
+            let refused =
+                parts.any(|p| p.replace(' ', "") == "q=0" || p.replace(' ', "") == "q=0.0");
+            (!media.is_empty() && !refused).then_some(media)
+        })
+        .collect()
+}
+
+/// Media type of GeoJSON (RFC 7946).
+pub const GEO_JSON: &str = "application/geo+json";
+
+/// Plan a mission.
+///
+/// Returns the decision sequence, trajectory, events and waypoints as JSON; with
+/// `format=geojson` (or `Accept: application/geo+json`) and an `origin`, the plan as a
+/// GeoJSON FeatureCollection instead.
+#[utoipa::path(
+    post,
+    path = "/plan",
+    tag = "planning",
+    params(PlanQuery),
+    request_body(content = PlanRequest, examples(
+        ("nominal" = (summary = "Nominal fighter-jammer start", value = json!({
+            "scenario": "fighter-jammer",
+            "situation": {"uavs": [{"x_km": 40.0, "y_km": 40.0}, {"x_km": 30.0, "y_km": 30.0}], "sams": [{"x_km": 80.0, "y_km": 80.0}]}
+        }))),
+        ("geojson" = (summary = "With a geographic origin, for format=geojson", value = json!({
+            "scenario": "fighter-decoy",
+            "situation": {"uavs": [{"x_km": 20.0, "y_km": 20.0}, {"x_km": 30.0, "y_km": 30.0}], "sams": [{"x_km": 80.0, "y_km": 80.0}]},
+            "origin": {"lat_deg": 54.3, "lon_deg": 10.1}
+        })))
+    )),
+    responses(
+        (status = 200, description = "The plan (JSON, or GeoJSON with format=geojson)", content(
+            (PlanResponse = "application/json"),
+            (PlanGeoJson = "application/geo+json")
+        )),
+        (status = 400, description = "Malformed JSON or query", body = Problem, content_type = "application/problem+json"),
+        (status = 401, description = "Missing or wrong bearer token (when authentication is on)", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "Unknown scenario or model", body = Problem, content_type = "application/problem+json"),
+        (status = 408, description = "Request timeout", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid situation or options, each field named", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Overloaded or not ready; retry after the Retry-After seconds", body = Problem, content_type = "application/problem+json"),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn post_plan(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    AppQuery(query): AppQuery<PlanQuery>,
+    AppJson(req): AppJson<PlanRequest>,
+) -> Result<Response, ApiError> {
+    let geojson = match query.format {
+        Some(f) => f == PlanFormat::Geojson,
+        None => accepted(&headers).first().is_some_and(|m| m == GEO_JSON),
+    };
+    let prep = prepare(&state, &req, geojson)?;
+    let done = execute(&state, prep).await?;
+    let Planned { prep, plan: p } = done;
+    if geojson {
+        let origin = prep
+            .origin
+            .ok_or_else(|| ApiError::Internal("origin checked but missing".into()))?;
+        let body = geo::plan_geojson(&prep.scenario, &prep.situation, &p, origin, &prep.plan_id);
+        return Ok(([(header::CONTENT_TYPE, GEO_JSON)], Json(body)).into_response());
+    }
     Ok(Json(plan_response(
-        plan_id,
-        &scenario,
-        model_ref(&policy),
-        deterministic,
+        prep.plan_id,
+        &prep.scenario,
+        model_ref(&prep.policy),
+        prep.deterministic,
         &p,
-    )))
+    ))
+    .into_response())
+}
+
+/// Which picture format an `Accept` header asks for: the first of SVG or PNG it names
+/// (`image/*`, `*/*` or no header mean SVG).
+fn picture_format(headers: &HeaderMap) -> Result<bool, ApiError> {
+    let media = accepted(headers);
+    if media.is_empty() {
+        return Ok(false);
+    }
+    for m in &media {
+        match m.as_str() {
+            "image/svg+xml" | "image/*" | "*/*" => return Ok(false),
+            "image/png" => return Ok(true),
+            _ => {}
+        }
+    }
+    Err(ApiError::NotAcceptable("image/svg+xml, image/png"))
+}
+
+/// Draw a mission plan.
+///
+/// Plans like `POST /plan` and returns the picture in the paper's style (Figs. 7, 9,
+/// 11, 13): the map grid in km, each unit's start and track, the SAM's ranges
+/// (unjammed and jammed), the fighter's attack and the jammer's jam range, the events
+/// with their times and the outcome. SVG by default; PNG with `Accept: image/png`.
+#[utoipa::path(
+    post,
+    path = "/plan/render",
+    tag = "planning",
+    request_body(content = PlanRequest, examples(
+        ("nominal" = (summary = "Nominal fighter-decoy start", value = json!({
+            "scenario": "fighter-decoy",
+            "situation": {"uavs": [{"x_km": 20.0, "y_km": 20.0}, {"x_km": 30.0, "y_km": 30.0}], "sams": [{"x_km": 80.0, "y_km": 80.0}]}
+        })))
+    )),
+    responses(
+        (status = 200, description = "The picture", content(
+            (String = "image/svg+xml", example = json!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"920\" height=\"720\">…</svg>")),
+            (Vec<u8> = "image/png")
+        )),
+        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 401, description = "Missing or wrong bearer token (when authentication is on)", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "Unknown scenario or model", body = Problem, content_type = "application/problem+json"),
+        (status = 406, description = "The Accept header allows neither SVG nor PNG", body = Problem, content_type = "application/problem+json"),
+        (status = 408, description = "Request timeout", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid situation or options, each field named", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Overloaded or not ready; retry after the Retry-After seconds", body = Problem, content_type = "application/problem+json"),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn post_plan_render(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    AppJson(req): AppJson<PlanRequest>,
+) -> Result<Response, ApiError> {
+    let png = picture_format(&headers)?;
+    #[cfg(not(feature = "png"))]
+    if png {
+        return Err(ApiError::NotAcceptable(
+            "image/svg+xml (this build has no PNG renderer)",
+        ));
+    }
+    let prep = prepare(&state, &req, false)?;
+    let Planned { prep, plan: p } = execute(&state, prep).await?;
+    let title = format!(
+        "{} — model {}",
+        prep.scenario.name,
+        prep.policy.meta().model_name
+    );
+    // Drawing (and above all rasterising) is CPU work: off the async threads.
+    let picture =
+        tokio::task::spawn_blocking(move || -> Result<(Vec<u8>, &'static str), String> {
+            let svg = render::plan_svg(&prep.scenario, &prep.situation, &p, &title);
+            if png {
+                #[cfg(feature = "png")]
+                return render::svg_to_png(&svg).map(|b| (b, "image/png"));
+            }
+            Ok((svg.into_bytes(), "image/svg+xml"))
+        })
+        .await
+        .map_err(|e| ApiError::Internal(format!("render task failed: {e}")))?
+        .map_err(ApiError::Internal)?;
+    let (bytes, media) = picture;
+    Ok(([(header::CONTENT_TYPE, media)], bytes).into_response())
+}
+
+/// The scenarios served, with their units, ranges and nominal starts (what a front end
+/// needs to set up a situation).
+#[utoipa::path(get, path = "/scenarios", tag = "planning",
+    responses(
+        (status = 200, description = "Scenarios served", body = ScenarioList),
+        (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
+    ),
+    security((), ("bearer" = []))
+)]
+pub async fn list_scenarios(State(state): State<AppState>) -> Json<ScenarioList> {
+    Json(ScenarioList {
+        scenarios: state
+            .registry
+            .defaults
+            .values()
+            .filter_map(|m| state.registry.models.get(m))
+            .map(|p| scenario_info(p.scenario(), &p.meta().model_name))
+            .collect(),
+    })
 }
 
 /// A controller that sums the time spent inside another (ONNX inference), for the

@@ -87,6 +87,8 @@ fn tokens(cfg: &ServeConfig) -> Result<Option<Tokens>> {
 pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
     let guarded = Router::new()
         .route("/plan", post(routes::post_plan))
+        .route("/plan/render", post(routes::post_plan_render))
+        .route("/scenarios", get(routes::list_scenarios))
         .route("/models", get(routes::list_models))
         .route("/models/{name}", get(routes::get_model))
         .route_layer(axum::middleware::from_fn_with_state(
@@ -97,6 +99,8 @@ pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
         .route("/healthz", get(routes::healthz))
         .route("/readyz", get(routes::readyz))
         .route("/metrics", get(routes::metrics_text))
+        .route("/", get(super::page::index))
+        .route("/assets/{file}", get(super::page::asset))
         .merge(SwaggerUi::new("/docs").url("/openapi.json", ApiDoc::openapi()));
     let cors = if cfg.cors_origins.is_empty() {
         CorsLayer::new()

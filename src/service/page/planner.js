@@ -1,0 +1,476 @@
+// The planning page: set up a situation by dragging units on the map, ask the service
+// for a plan (POST /plan), play it back, download it as JSON or GeoJSON. Plain DOM and
+// SVG, no libraries: the binary serves this file itself and the page must work offline.
+"use strict";
+
+const NS = "http://www.w3.org/2000/svg";
+const PX = 640; // viewBox side
+const M = 40; // margin, px
+const COLOURS = { fighter: "#1f5fbf", jammer: "#2a9d3a", decoy: "#8a3fbf" };
+
+const S = {
+  scenarios: [],
+  sc: null, // the scenario description from GET /scenarios
+  sit: null, // { uavs: [[x, y]], sams: [[x, y]] } in km
+  plan: null, // the last POST /plan response
+  planBody: null, // the request that produced it
+  step: 0, // playback position
+  timer: null,
+};
+
+const $ = (id) => document.getElementById(id);
+const k = () => (PX - 2 * M) / S.sc.map_size_km;
+const px = (x) => M + x * k();
+const py = (y) => M + (S.sc.map_size_km - y) * k();
+
+function el(name, attrs, parent) {
+  const e = document.createElementNS(NS, name);
+  for (const [a, v] of Object.entries(attrs || {})) e.setAttribute(a, v);
+  if (parent) parent.appendChild(e);
+  return e;
+}
+
+function headers(json) {
+  const h = {};
+  if (json) h["Content-Type"] = "application/json";
+  const t = $("token").value.trim();
+  if (t) h.Authorization = "Bearer " + t;
+  return h;
+}
+
+function showError(text) {
+  const box = $("error");
+  box.textContent = text;
+  box.hidden = !text;
+}
+
+// A problem-details body (RFC 9457) as readable text.
+function problemText(status, body) {
+  if (!body || typeof body !== "object") return `HTTP ${status}`;
+  const lines = [`${body.title || "Error"} (HTTP ${status}): ${body.detail || ""}`];
+  for (const e of body.errors || []) lines.push(`• ${e.field}: ${e.message}`);
+  return lines.join("\n");
+}
+
+async function call(url, body) {
+  const r = await fetch(url, {
+    method: body ? "POST" : "GET",
+    headers: headers(!!body),
+    body: body ? JSON.stringify(body) : undefined,
+  });
+  let parsed = null;
+  try {
+    parsed = await r.json();
+  } catch (_) {
+    parsed = null;
+  }
+  if (!r.ok) throw new Error(problemText(r.status, parsed));
+  return parsed;
+}
+
+// ---- map drawing ----------------------------------------------------------------
+
+function drawStatic() {
+  const svg = $("map");
+  svg.replaceChildren();
+  const L = S.sc.map_size_km;
+  const grid = el("g", { id: "grid" }, svg);
+  for (let g = 0; g <= L + 1e-9; g += 10) {
+    el("line", { class: "grid", x1: px(g), y1: py(0), x2: px(g), y2: py(L) }, grid);
+    el("line", { class: "grid", x1: px(0), y1: py(g), x2: px(L), y2: py(g) }, grid);
+    el("text", { class: "axis-label", x: px(g), y: py(0) + 16, "text-anchor": "middle" }, grid).textContent = g;
+    el("text", { class: "axis-label", x: px(0) - 6, y: py(g) + 4, "text-anchor": "end" }, grid).textContent = g;
+  }
+  el("rect", { x: M, y: M, width: PX - 2 * M, height: PX - 2 * M, fill: "none", stroke: "#444" }, grid);
+  el("text", { class: "axis-label", x: PX / 2, y: PX - 6, "text-anchor": "middle" }, grid).textContent = "x (km, east)";
+  const clip = el("clipPath", { id: "map-clip" }, el("defs", {}, svg));
+  el("rect", { x: M, y: M, width: PX - 2 * M, height: PX - 2 * M }, clip);
+  el("g", { id: "rings", "clip-path": "url(#map-clip)" }, svg);
+  el("g", { id: "tracks" }, svg);
+  el("g", { id: "event-marks" }, svg);
+  const units = el("g", { id: "unit-layer" }, svg);
+  S.sc.sams.forEach((_, j) => {
+    const g = el("g", { class: "sam draggable", "data-kind": "sam", "data-index": j }, units);
+    el("polygon", { points: "0,-10 -9,7 9,7", fill: "#d62728" }, g);
+    el("text", { class: "unit-label", x: 11, y: 5, fill: "#d62728" }, g).textContent = "SAM";
+    dragHandle(g, "sams", j);
+  });
+  S.sc.uavs.forEach((u, i) => {
+    // The start (draggable) and, once planned, a marker that plays the track back.
+    const g = el("g", { class: "unit draggable", "data-kind": "uav", "data-uav": i, "data-role": u.role }, units);
+    el("circle", { r: 7, fill: COLOURS[u.role] || "#333", stroke: "#fff", "stroke-width": 1.5 }, g);
+    el("text", { class: "unit-label", x: 9, y: 16, fill: COLOURS[u.role] || "#333" }, g).textContent = u.role;
+    dragHandle(g, "uavs", i);
+    const m = el("g", { class: "marker", "data-uav": i, visibility: "hidden" }, units);
+    el("rect", { x: -5, y: -5, width: 10, height: 10, fill: COLOURS[u.role] || "#333", stroke: "#000", "stroke-width": 1 }, m);
+  });
+  drawUnitsTable();
+}
+
+function positionAt(i, step) {
+  const pts = S.plan.trajectory[i].points;
+  const p = pts[Math.min(step, pts.length - 1)];
+  return [p.x_km, p.y_km];
+}
+
+function lostAt(i) {
+  const e = S.plan.events.find((e) => e.kind === "uav_destroyed" && e.uav === i);
+  return e ? e.step : Infinity;
+}
+
+function samDestroyedAt(j) {
+  const e = S.plan.events.find((e) => e.kind === "sam_destroyed" && e.sam === j);
+  return e ? e.step : Infinity;
+}
+
+function jammingAt(step) {
+  // Jamming is on between a jamming_on event and the next jamming_off.
+  let on = false;
+  for (const e of S.plan ? S.plan.events : []) {
+    if (e.step > step) break;
+    if (e.kind === "jamming_on") on = true;
+    if (e.kind === "jamming_off") on = false;
+  }
+  return on;
+}
+
+function drawDynamic() {
+  const rings = $("rings");
+  rings.replaceChildren();
+  const planned = !!S.plan;
+  S.sit.sams.forEach(([x, y], j) => {
+    const spec = S.sc.sams[j];
+    el("circle", { class: "ring sam-range", "data-ring": `sam${j}-range`, cx: px(x), cy: py(y), r: spec.range_km * k() }, rings);
+    if (spec.jammed_range_km < spec.range_km) {
+      const jam = el("circle", { class: "ring sam-jammed", "data-ring": `sam${j}-jammed-range`, cx: px(x), cy: py(y), r: spec.jammed_range_km * k() }, rings);
+      if (planned && jammingAt(S.step)) jam.setAttribute("stroke-width", 3);
+    }
+    const g = document.querySelector(`.sam[data-index="${j}"]`);
+    g.setAttribute("transform", `translate(${px(x)} ${py(y)})`);
+    const dead = planned && S.step >= samDestroyedAt(j);
+    g.querySelector("polygon").setAttribute("fill", dead ? "black" : "#d62728");
+    g.setAttribute("data-destroyed", dead);
+  });
+  S.sit.uavs.forEach(([x, y], i) => {
+    const spec = S.sc.uavs[i];
+    const g = document.querySelector(`.unit[data-uav="${i}"]`);
+    g.setAttribute("transform", `translate(${px(x)} ${py(y)})`);
+    const m = document.querySelector(`.marker[data-uav="${i}"]`);
+    let at = [x, y];
+    if (planned) {
+      at = positionAt(i, S.step);
+      m.setAttribute("transform", `translate(${px(at[0]).toFixed(2)} ${py(at[1]).toFixed(2)})`);
+      m.setAttribute("visibility", "visible");
+      m.setAttribute("data-x-km", at[0].toFixed(3));
+      m.setAttribute("data-y-km", at[1].toFixed(3));
+      m.classList.toggle("dead", S.step >= lostAt(i));
+    } else {
+      m.setAttribute("visibility", "hidden");
+    }
+    if (spec.range_km > 0) {
+      el("circle", { class: "ring unit-range", "data-ring": `uav${i}-${spec.role === "fighter" ? "attack" : "jam"}-range`,
+        cx: px(at[0]), cy: py(at[1]), r: spec.range_km * k(), stroke: COLOURS[spec.role] }, rings);
+    }
+  });
+  drawUnitsTable(true);
+  drawPlayback();
+}
+
+function drawTracks() {
+  const tracks = $("tracks");
+  const marks = $("event-marks");
+  tracks.replaceChildren();
+  marks.replaceChildren();
+  if (!S.plan) return;
+  for (const t of S.plan.trajectory) {
+    const pts = t.points.map((p) => `${px(p.x_km).toFixed(1)},${py(p.y_km).toFixed(1)}`).join(" ");
+    el("polyline", { class: "track", "data-uav": t.uav, points: pts, stroke: COLOURS[t.role] || "#333" }, tracks);
+  }
+  for (const e of S.plan.events) {
+    let at = null;
+    if (e.kind === "sam_destroyed") at = S.sit.sams[e.sam];
+    else if (e.kind === "uav_destroyed" || e.kind === "left_map") at = positionAt(e.uav, e.step);
+    else if (e.kind === "jamming_on") {
+      const j = S.sc.uavs.findIndex((u) => u.role === "jammer");
+      if (j >= 0) at = positionAt(j, e.step);
+    }
+    if (at) el("circle", { class: "event-mark", "data-kind": e.kind, cx: px(at[0]), cy: py(at[1]), r: 8 }, marks);
+  }
+}
+
+// ---- side panel -----------------------------------------------------------------
+
+function drawUnitsTable(valuesOnly) {
+  const box = $("units");
+  const rows = [
+    ...S.sc.uavs.map((u, i) => [u.role, "uavs", i]),
+    ...S.sc.sams.map((_, j) => [S.sc.sams.length > 1 ? `SAM ${j}` : "SAM", "sams", j]),
+  ];
+  if (!valuesOnly || !box.querySelector("table")) {
+    box.replaceChildren();
+    const table = document.createElement("table");
+    table.className = "units-table";
+    table.innerHTML = "<thead><tr><th>unit</th><th>x km</th><th>y km</th></tr></thead>";
+    const body = document.createElement("tbody");
+    for (const [name, kind, i] of rows) {
+      const tr = document.createElement("tr");
+      const td = document.createElement("td");
+      td.textContent = name;
+      tr.appendChild(td);
+      for (const c of [0, 1]) {
+        const input = document.createElement("input");
+        input.type = "number";
+        input.step = "0.1";
+        input.min = "0";
+        input.max = String(S.sc.map_size_km);
+        input.dataset.kind = kind;
+        input.dataset.index = i;
+        input.dataset.coord = c;
+        input.addEventListener("change", () => {
+          const v = Number(input.value);
+          if (Number.isFinite(v)) {
+            S.sit[kind][i][c] = v;
+            situationChanged();
+          }
+        });
+        const cell = document.createElement("td");
+        cell.appendChild(input);
+        tr.appendChild(cell);
+      }
+      body.appendChild(tr);
+    }
+    table.appendChild(body);
+    box.appendChild(table);
+  }
+  for (const input of box.querySelectorAll("input")) {
+    if (document.activeElement === input) continue;
+    input.value = S.sit[input.dataset.kind][input.dataset.index][input.dataset.coord].toFixed(2);
+  }
+}
+
+function drawPlayback() {
+  const slider = $("slider");
+  const has = !!S.plan;
+  slider.disabled = !has;
+  $("play").disabled = !has;
+  $("download-json").disabled = !has;
+  $("download-geojson").disabled = !has;
+  slider.max = has ? S.plan.steps : 0;
+  slider.value = S.step;
+  const dt = has ? S.plan.dt_s : S.sc.dt_s;
+  $("time").textContent = `t = ${(S.step * dt).toFixed(0)} s`;
+  for (const li of $("events").children) {
+    li.className = Number(li.dataset.step) <= S.step ? "past" : "future";
+  }
+}
+
+const EVENT_TEXT = {
+  jamming_on: (e) => `jamming on (SAM ${e.sam})`,
+  jamming_off: (e) => `jamming off (SAM ${e.sam})`,
+  sam_engaged: (e) => `SAM ${e.sam} fires at ${S.sc.uavs[e.uav].role}`,
+  uav_destroyed: (e) => `${S.sc.uavs[e.uav].role} lost to SAM ${e.sam}`,
+  sam_ready: (e) => `SAM ${e.sam} ready to fire again`,
+  sam_destroyed: (e) => `SAM ${e.sam} destroyed by the ${S.sc.uavs[e.uav].role}`,
+  left_map: (e) => `${S.sc.uavs[e.uav].role} left the map`,
+};
+
+function showPlan() {
+  const p = S.plan;
+  const out = $("outcome");
+  const o = p.outcome;
+  let text;
+  if (o.status === "success") text = `Success: SAM destroyed at t = ${p.mission_time_s} s (${p.steps} steps)`;
+  else if (o.status === "truncated") text = `Truncated at the step cap (${p.steps} steps)`;
+  else text = `Failure: ${o.reason.replace("_", " ")} (${S.sc.uavs[o.uav].role}) at t = ${p.mission_time_s} s`;
+  out.textContent = text;
+  out.className = "outcome " + o.status;
+  out.dataset.status = o.status;
+  const list = $("events");
+  list.replaceChildren();
+  for (const e of p.events) {
+    const li = document.createElement("li");
+    li.dataset.step = e.step;
+    li.dataset.kind = e.kind;
+    li.textContent = `t = ${e.time_s} s — ${(EVENT_TEXT[e.kind] || ((x) => x.kind))(e)}`;
+    list.appendChild(li);
+  }
+}
+
+function clearPlan() {
+  stop();
+  S.plan = null;
+  S.planBody = null;
+  S.step = 0;
+  $("outcome").textContent = "";
+  $("outcome").className = "outcome";
+  delete $("outcome").dataset.status;
+  $("events").replaceChildren();
+  drawTracks();
+}
+
+function situationChanged() {
+  clearPlan();
+  showError("");
+  drawDynamic();
+}
+
+// ---- dragging -------------------------------------------------------------------
+
+function toKm(evt) {
+  const svg = $("map");
+  const pt = svg.createSVGPoint();
+  pt.x = evt.clientX;
+  pt.y = evt.clientY;
+  const p = pt.matrixTransform(svg.getScreenCTM().inverse());
+  const L = S.sc.map_size_km;
+  const clamp = (v) => Math.min(L, Math.max(0, v));
+  return [clamp((p.x - M) / k()), clamp(L - (p.y - M) / k())];
+}
+
+function dragHandle(node, kind, index) {
+  node.addEventListener("pointerdown", (evt) => {
+    evt.preventDefault();
+    node.setPointerCapture(evt.pointerId);
+    node.classList.add("dragging");
+    const move = (e) => {
+      const [x, y] = toKm(e);
+      S.sit[kind][index] = [Math.round(x * 100) / 100, Math.round(y * 100) / 100];
+      situationChanged();
+    };
+    const up = (e) => {
+      node.releasePointerCapture(e.pointerId);
+      node.classList.remove("dragging");
+      node.removeEventListener("pointermove", move);
+      node.removeEventListener("pointerup", up);
+      node.removeEventListener("pointercancel", up);
+    };
+    node.addEventListener("pointermove", move);
+    node.addEventListener("pointerup", up);
+    node.addEventListener("pointercancel", up);
+  });
+}
+
+// ---- actions --------------------------------------------------------------------
+
+function requestBody() {
+  const body = {
+    scenario: S.sc.name,
+    situation: {
+      uavs: S.sit.uavs.map(([x, y]) => ({ x_km: x, y_km: y })),
+      sams: S.sit.sams.map(([x, y]) => ({ x_km: x, y_km: y })),
+    },
+  };
+  const cap = Number($("max-steps").value);
+  if ($("max-steps").value !== "" && Number.isFinite(cap)) body.max_steps = cap;
+  return body;
+}
+
+async function doPlan() {
+  showError("");
+  const body = requestBody();
+  $("plan").disabled = true;
+  try {
+    const plan = await call("/plan", body);
+    clearPlan();
+    S.plan = plan;
+    S.planBody = body;
+    S.step = 0;
+    showPlan();
+    drawTracks();
+    drawDynamic();
+  } catch (err) {
+    clearPlan();
+    drawDynamic();
+    showError(err.message);
+  } finally {
+    $("plan").disabled = false;
+  }
+}
+
+function stop() {
+  if (S.timer) clearInterval(S.timer);
+  S.timer = null;
+  $("play").textContent = "▶ Play";
+}
+
+function play() {
+  if (S.timer) return stop();
+  if (S.step >= S.plan.steps) S.step = 0;
+  $("play").textContent = "❚❚ Pause";
+  S.timer = setInterval(() => {
+    if (!S.plan || S.step >= S.plan.steps) return stop();
+    S.step += 1;
+    drawDynamic();
+  }, 60);
+}
+
+function download(name, data, type) {
+  const url = URL.createObjectURL(new Blob([data], { type }));
+  const a = document.createElement("a");
+  a.href = url;
+  a.download = name;
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+async function downloadGeoJson() {
+  showError("");
+  const body = { ...S.planBody, origin: { lat_deg: Number($("lat").value), lon_deg: Number($("lon").value) } };
+  try {
+    const geo = await call("/plan?format=geojson", body);
+    download(`plan-${S.plan.plan_id}.geojson`, JSON.stringify(geo, null, 2), "application/geo+json");
+  } catch (err) {
+    showError(err.message);
+  }
+}
+
+function selectScenario(name) {
+  S.sc = S.scenarios.find((s) => s.name === name);
+  S.sit = {
+    uavs: S.sc.uavs.map((u) => [u.nominal_start.x_km, u.nominal_start.y_km]),
+    sams: S.sc.sams.map((s) => [s.nominal_pos.x_km, s.nominal_pos.y_km]),
+  };
+  $("max-steps").value = S.sc.max_steps;
+  drawStatic();
+  clearPlan();
+  showError("");
+  drawDynamic();
+}
+
+async function loadScenarios() {
+  try {
+    const list = await call("/scenarios");
+    S.scenarios = list.scenarios;
+    const sel = $("scenario");
+    sel.replaceChildren();
+    for (const s of S.scenarios) {
+      const o = document.createElement("option");
+      o.value = s.name;
+      o.textContent = s.name;
+      sel.appendChild(o);
+    }
+    if (S.scenarios.length) selectScenario(S.scenarios[0].name);
+    document.body.dataset.ready = "true";
+  } catch (err) {
+    showError(err.message + "\n(Give the bearer token under ‘Authentication’ if the server asks for one.)");
+  }
+}
+
+window.addEventListener("DOMContentLoaded", () => {
+  $("scenario").addEventListener("change", (e) => selectScenario(e.target.value));
+  $("plan").addEventListener("click", doPlan);
+  $("reset").addEventListener("click", () => S.sc && selectScenario(S.sc.name));
+  $("play").addEventListener("click", play);
+  $("slider").addEventListener("input", (e) => {
+    stop();
+    S.step = Number(e.target.value);
+    drawDynamic();
+  });
+  $("download-json").addEventListener("click", () =>
+    download(`plan-${S.plan.plan_id}.json`, JSON.stringify(S.plan, null, 2), "application/json"));
+  $("download-geojson").addEventListener("click", downloadGeoJson);
+  $("token").addEventListener("change", loadScenarios);
+  loadScenarios();
+});

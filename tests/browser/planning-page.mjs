@@ -1,0 +1,137 @@
+// Browser test of the planning page against the real server (scripts/browser-test.sh
+// starts it and sets BASE_URL): Debian's Chromium driven by playwright-core.
+//   1. the page loads and shows the scenarios from GET /scenarios;
+//   2. dragging a unit moves it (its coordinates change) and its rings follow;
+//   3. Plan draws a track per unit and an outcome; the slider moves the units;
+//   4. a unit dropped inside the SAM's range gets the server's error message;
+//   5. screenshots go to docs/screenshots/.
+import { chromium } from "playwright-core";
+import assert from "node:assert/strict";
+import { mkdirSync } from "node:fs";
+
+const base = process.env.BASE_URL;
+assert.ok(base, "BASE_URL is not set");
+const shots = process.env.SCREENSHOT_DIR || "docs/screenshots";
+mkdirSync(shots, { recursive: true });
+
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+  args: [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+  ],
+});
+let failed = false;
+const step = async (name, f) => {
+  try {
+    await f();
+    console.log(`ok   ${name}`);
+  } catch (e) {
+    failed = true;
+    console.log(`FAIL ${name}\n${e.stack || e}`);
+    throw e;
+  }
+};
+
+try {
+  const page = await browser.newPage({ viewport: { width: 1180, height: 820 } });
+  const consoleErrors = [];
+  page.on("pageerror", (e) => consoleErrors.push(String(e)));
+  page.on("console", (m) => m.type() === "error" && consoleErrors.push(m.text()));
+  page.on("request", (r) => {
+    const u = new URL(r.url());
+    if (u.origin !== new URL(base).origin && u.protocol !== "blob:" && u.protocol !== "data:") {
+      consoleErrors.push(`request outside the server: ${r.url()}`);
+    }
+  });
+
+  await step("page loads with the served scenarios", async () => {
+    await page.goto(base + "/");
+    await page.waitForSelector("body[data-ready=true]", { timeout: 10000 });
+    const names = await page.$$eval("#scenario option", (os) => os.map((o) => o.value));
+    assert.deepEqual(names.sort(), ["fighter-decoy", "fighter-jammer"]);
+    await page.selectOption("#scenario", "fighter-jammer");
+    assert.equal(await page.locator("#units tbody tr").count(), 3);
+  });
+
+  const unitCentre = async (sel) => {
+    const b = await page.locator(sel).boundingBox();
+    return [b.x + b.width / 2, b.y + b.height / 2];
+  };
+  const inputValue = (kind, i, c) =>
+    page.$eval(`#units input[data-kind=${kind}][data-index="${i}"][data-coord="${c}"]`, (e) => Number(e.value));
+  const ringCentre = (id) =>
+    page.$eval(`circle[data-ring="${id}"]`, (c) => [Number(c.getAttribute("cx")), Number(c.getAttribute("cy"))]);
+
+  await step("dragging the jammer moves it and its jam ring follows", async () => {
+    const before = [await inputValue("uavs", 1, 0), await inputValue("uavs", 1, 1)];
+    assert.deepEqual(before, [30, 30]);
+    const ringBefore = await ringCentre("uav1-jam-range");
+    const [x, y] = await unitCentre('.unit[data-uav="1"] circle');
+    await page.mouse.move(x, y);
+    await page.mouse.down();
+    await page.mouse.move(x - 20, y + 15, { steps: 6 });
+    await page.mouse.move(x - 30, y + 25, { steps: 6 });
+    await page.mouse.up();
+    const after = [await inputValue("uavs", 1, 0), await inputValue("uavs", 1, 1)];
+    assert.ok(after[0] < before[0] - 2 && after[1] < before[1] - 2, `jammer at ${after}`);
+    const ringAfter = await ringCentre("uav1-jam-range");
+    assert.ok(ringAfter[0] < ringBefore[0] - 20 && ringAfter[1] > ringBefore[1] + 15, `ring at ${ringAfter}`);
+  });
+
+  await step("Plan draws the tracks and the outcome", async () => {
+    await page.click("#plan");
+    await page.waitForSelector("#outcome[data-status]", { timeout: 15000 });
+    const status = await page.$eval("#outcome", (e) => e.dataset.status);
+    assert.equal(status, "success", await page.textContent("#outcome"));
+    const tracks = await page.$$eval("polyline.track", (ps) => ps.map((p) => p.getAttribute("points").split(" ").length));
+    assert.equal(tracks.length, 2);
+    for (const n of tracks) assert.ok(n > 5, `track of ${n} points`);
+    const kinds = await page.$$eval("#events li", (ls) => ls.map((l) => l.dataset.kind));
+    assert.ok(kinds.includes("jamming_on") && kinds.includes("sam_destroyed"), kinds.join(","));
+    assert.ok(await page.isHidden("#error"));
+  });
+
+  await step("the time slider moves the units", async () => {
+    const marker = () => page.$eval('.marker[data-uav="0"]', (m) => [m.dataset.xKm, m.dataset.yKm].map(Number));
+    const slider = page.locator("#slider");
+    const max = Number(await slider.getAttribute("max"));
+    assert.ok(max > 10, `slider max ${max}`);
+    await slider.fill("0");
+    const start = await marker();
+    assert.deepEqual(start, [40, 40]);
+    await slider.fill(String(Math.floor(max / 2)));
+    const mid = await marker();
+    await slider.fill(String(max));
+    const end = await marker();
+    assert.ok(Math.hypot(mid[0] - start[0], mid[1] - start[1]) > 5, `mid ${mid}`);
+    assert.ok(Math.hypot(end[0] - mid[0], end[1] - mid[1]) > 5, `end ${end}`);
+    assert.equal(await page.$eval(".sam", (g) => g.dataset.destroyed), "true");
+    assert.match(await page.textContent("#time"), /t = \d+ s/);
+    await page.screenshot({ path: `${shots}/planning-page.png` });
+  });
+
+  await step("a unit dropped inside the SAM's range shows the server's error", async () => {
+    const [sx, sy] = await unitCentre(".sam polygon");
+    const [x, y] = await unitCentre('.unit[data-uav="0"] circle');
+    await page.mouse.move(x, y);
+    await page.mouse.down();
+    await page.mouse.move(sx - 40, sy + 40, { steps: 10 });
+    await page.mouse.up();
+    assert.equal(await page.locator("polyline.track").count(), 0, "moving a unit clears the plan");
+    await page.click("#plan");
+    await page.waitForSelector("#error:not([hidden])", { timeout: 10000 });
+    const text = await page.textContent("#error");
+    assert.match(text, /HTTP 422/);
+    assert.match(text, /situation\.uavs\[0\]/);
+    assert.match(text, /inside its 40 km range/);
+    await page.screenshot({ path: `${shots}/planning-page-error.png` });
+  });
+
+  await step("no script errors and nothing fetched from outside the server", async () => {
+    assert.deepEqual(consoleErrors.filter((e) => !/status of 422/.test(e)), []);
+  });
+} finally {
+  await browser.close();
+}
+process.exit(failed ? 1 : 0);
