@@ -15,10 +15,15 @@ COPY src ./src
 COPY benches ./benches
 COPY scripts ./scripts
 RUN ./scripts/fetch-onnxruntime.sh \
- && cargo build --release --locked --no-default-features --features serve \
+ && cargo build --release --locked --no-default-features --features serve,png \
  && strip target/release/sead-planner
 
 FROM debian:12-slim AS runtime
+# DejaVu Sans: the font of the PNG pictures' labels (POST /plan/render, Accept: image/png).
+# hadolint ignore=DL3008
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends fonts-dejavu-core \
+ && rm -rf /var/lib/apt/lists/*
 RUN useradd --system --uid 10001 --home-dir /app --shell /usr/sbin/nologin sead
 WORKDIR /app
 COPY --from=build /src/target/release/sead-planner /app/sead-planner

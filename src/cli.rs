@@ -299,6 +299,7 @@ fn simulate(args: SimulateArgs) -> Result<()> {
         .unwrap_or_else(|| format!("models/{}.onnx", scenario.name));
     let onnx;
     let rust_net;
+    let mut model_name = None;
     let (controller, label): (&dyn Controller, String) = if policy_arg == "scripted" {
         (&Scripted, "scripted tactic".into())
     } else if policy_arg.ends_with(".json") {
@@ -320,6 +321,7 @@ fn simulate(args: SimulateArgs) -> Result<()> {
             );
         }
         scenario.observation = onnx.meta().obs_layout;
+        model_name = Some(onnx.meta().model_name.clone());
         (
             &onnx,
             format!("{} ({})", onnx.meta().model_name, policy_arg),
@@ -327,12 +329,12 @@ fn simulate(args: SimulateArgs) -> Result<()> {
     };
     let plan = plan(&scenario, &situation, controller)?;
     if args.svg.is_some() || args.png.is_some() {
-        let svg = crate::render::plan_svg(
-            &scenario,
-            &situation,
-            &plan,
-            &format!("{} — {label}", scenario.name),
-        );
+        // Titled as the service titles `POST /plan/render` pictures.
+        let title = match &model_name {
+            Some(m) => format!("{} — model {m}", scenario.name),
+            None => format!("{} — {label}", scenario.name),
+        };
+        let svg = crate::render::plan_svg(&scenario, &situation, &plan, &title);
         if let Some(path) = &args.svg {
             std::fs::write(path, &svg).with_context(|| format!("writing {}", path.display()))?;
         }

@@ -212,8 +212,17 @@ pub fn plan_svg(scenario: &Scenario, situation: &Situation, plan: &Plan, title: 
         item(&mut s, "#ff7f0e", "3 3", "SAM range, jammed");
     }
     for spec in scenario.uavs.iter().filter(|u| u.role != UavRole::Decoy) {
-        let what = if spec.role == UavRole::Fighter { "attack" } else { "jam" };
-        item(&mut s, colour(spec.role), "2 3", &format!("{} {what} range", spec.role.as_str()));
+        let what = if spec.role == UavRole::Fighter {
+            "attack"
+        } else {
+            "jam"
+        };
+        item(
+            &mut s,
+            colour(spec.role),
+            "2 3",
+            &format!("{} {what} range", spec.role.as_str()),
+        );
     }
     ly += 10.0;
     for t in legend {

@@ -299,6 +299,20 @@ async fn authentication_on_and_off() {
         .await
         .unwrap();
     assert_eq!(r.status(), StatusCode::OK);
+    // The new planning routes are guarded too; the page itself is not (it asks for the
+    // token).
+    for path in ["/plan/render", "/plan?format=geojson"] {
+        let r = app
+            .client
+            .post(format!("{}{path}", app.base))
+            .json(&nominal("fighter-jammer"))
+            .send()
+            .await
+            .unwrap();
+        problem(r, StatusCode::UNAUTHORIZED).await;
+    }
+    problem(app.get("/scenarios").await, StatusCode::UNAUTHORIZED).await;
+    assert_eq!(app.get("/").await.status(), StatusCode::OK);
     // Probes stay open.
     assert_eq!(app.get("/healthz").await.status(), StatusCode::OK);
     assert_eq!(app.get("/readyz").await.status(), StatusCode::OK);
@@ -446,4 +460,203 @@ async fn sampled_plans_are_reproducible_by_seed() {
     body["seed"] = json!(u64::MAX);
     let v = problem(app.post_plan(&body).await, StatusCode::UNPROCESSABLE_ENTITY).await;
     assert_eq!(v["errors"][0]["field"], "seed");
+}
+
+async fn post_with(
+    app: &TestApp,
+    path: &str,
+    accept: Option<&str>,
+    body: &Value,
+) -> reqwest::Response {
+    let mut r = app.client.post(format!("{}{path}", app.base)).json(body);
+    if let Some(a) = accept {
+        r = r.header("accept", a);
+    }
+    r.send().await.unwrap()
+}
+
+fn content_type(r: &reqwest::Response) -> String {
+    r.headers()
+        .get("content-type")
+        .map(|v| v.to_str().unwrap().to_string())
+        .unwrap_or_default()
+}
+
+#[tokio::test]
+async fn plan_render_gives_svg_png_or_406() {
+    let app = spawn_app().await;
+    for scenario in ["fighter-jammer", "fighter-decoy"] {
+        let r = post_with(&app, "/plan/render", None, &nominal(scenario)).await;
+        assert_eq!(r.status(), StatusCode::OK);
+        assert_eq!(content_type(&r), "image/svg+xml");
+        let svg = r.text().await.unwrap();
+        resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default()).unwrap();
+        assert_eq!(svg.matches("class=\"track\"").count(), 2);
+        assert!(svg.contains("success after"));
+        assert!(svg.contains(&format!("{scenario} — model {scenario}")));
+    }
+    // PNG on request; SVG wins when named first; */* means SVG.
+    let r = post_with(
+        &app,
+        "/plan/render",
+        Some("image/png"),
+        &nominal("fighter-jammer"),
+    )
+    .await;
+    assert_eq!(r.status(), StatusCode::OK);
+    assert_eq!(content_type(&r), "image/png");
+    let png = r.bytes().await.unwrap();
+    let img = resvg::tiny_skia::Pixmap::decode_png(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (920, 720));
+    for (accept, want) in [
+        ("image/svg+xml, image/png", "image/svg+xml"),
+        ("text/html, image/png;q=0.9", "image/png"),
+        ("image/png;q=0, */*", "image/svg+xml"),
+    ] {
+        let r = post_with(
+            &app,
+            "/plan/render",
+            Some(accept),
+            &nominal("fighter-decoy"),
+        )
+        .await;
+        assert_eq!(content_type(&r), want, "Accept: {accept}");
+    }
+    let v = problem(
+        post_with(
+            &app,
+            "/plan/render",
+            Some("application/pdf"),
+            &nominal("fighter-jammer"),
+        )
+        .await,
+        StatusCode::NOT_ACCEPTABLE,
+    )
+    .await;
+    assert!(v["detail"].as_str().unwrap().contains("image/png"));
+    // Bad situations get the same 422 as /plan.
+    let mut bad = nominal("fighter-jammer");
+    bad["situation"]["uavs"][0] = json!({"x_km": 75.0, "y_km": 75.0});
+    let v = problem(
+        post_with(&app, "/plan/render", None, &bad).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    )
+    .await;
+    assert_eq!(v["errors"][0]["field"], "situation.uavs[0]");
+}
+
+#[tokio::test]
+async fn geojson_plans_for_both_scenarios() {
+    let app = spawn_app().await;
+    for scenario in ["fighter-jammer", "fighter-decoy"] {
+        let mut body = nominal(scenario);
+        body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
+        let r = post_with(&app, "/plan?format=geojson", None, &body).await;
+        assert_eq!(r.status(), StatusCode::OK);
+        assert_eq!(content_type(&r), "application/geo+json");
+        let text = r.text().await.unwrap();
+        let doc: Value = serde_json::from_str(&text).unwrap();
+        let features = crate::render::check_rfc7946(&doc, 54.3, 10.1);
+        assert_eq!(doc["scenario"], scenario);
+        assert_eq!(doc["outcome"], "success");
+        let tracks = features
+            .iter()
+            .filter(|f| f["properties"]["feature"] == "track")
+            .count();
+        assert_eq!(tracks, 2);
+        // The JSON plan of the same request has the same id; Accept works as the query.
+        let plan: Value = app.post_plan(&body).await.json().await.unwrap();
+        assert_eq!(plan["plan_id"], doc["plan_id"]);
+        let again = post_with(&app, "/plan", Some("application/geo+json"), &body).await;
+        assert_eq!(content_type(&again), "application/geo+json");
+        assert_eq!(again.text().await.unwrap(), text, "deterministic");
+    }
+    // No origin, a bad origin, an unknown format.
+    let v = problem(
+        post_with(
+            &app,
+            "/plan?format=geojson",
+            None,
+            &nominal("fighter-decoy"),
+        )
+        .await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    )
+    .await;
+    assert_eq!(v["errors"][0]["field"], "origin");
+    let mut body = nominal("fighter-decoy");
+    body["origin"] = json!({"lat_deg": 89.0, "lon_deg": -200.0});
+    let v = problem(
+        post_with(&app, "/plan", None, &body).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    )
+    .await;
+    let fields: Vec<&str> = v["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["field"].as_str().unwrap())
+        .collect();
+    assert_eq!(fields, ["origin.lat_deg", "origin.lon_deg"]);
+    let v = problem(
+        post_with(&app, "/plan?format=kml", None, &nominal("fighter-decoy")).await,
+        StatusCode::BAD_REQUEST,
+    )
+    .await;
+    assert!(v["detail"].as_str().unwrap().contains("kml"));
+}
+
+#[tokio::test]
+async fn scenarios_and_the_planning_page() {
+    let app = spawn_app().await;
+    let list: Value = app.get("/scenarios").await.json().await.unwrap();
+    let scenarios = list["scenarios"].as_array().unwrap();
+    let names: Vec<&str> = scenarios
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["fighter-decoy", "fighter-jammer"]);
+    let fj = &scenarios[1];
+    assert_eq!(fj["sams"][0]["range_km"], 40.0);
+    assert_eq!(fj["sams"][0]["jammed_range_km"], 25.0);
+    assert_eq!(fj["uavs"][1]["role"], "jammer");
+    assert_eq!(
+        fj["uavs"][1]["nominal_start"],
+        json!({"x_km": 30.0, "y_km": 30.0})
+    );
+    // The page and every asset it names come from the binary; nothing from elsewhere.
+    let r = app.get("/").await;
+    assert_eq!(r.status(), StatusCode::OK);
+    assert!(content_type(&r).starts_with("text/html"));
+    assert!(r.headers()["content-security-policy"]
+        .to_str()
+        .unwrap()
+        .contains("default-src 'self'"));
+    let html = r.text().await.unwrap();
+    let mut assets = Vec::new();
+    for attr in ["src=\"", "href=\""] {
+        for part in html.split(attr).skip(1) {
+            let url = &part[..part.find('"').unwrap()];
+            assert!(!url.contains("://"), "external reference {url}");
+            if url.starts_with("/assets/") {
+                assets.push(url.to_string());
+            }
+        }
+    }
+    assert_eq!(assets.len(), 2, "{assets:?}");
+    for a in assets {
+        let r = app.get(&a).await;
+        assert_eq!(r.status(), StatusCode::OK, "{a}");
+        // (The SVG namespace is a name, not a fetch.)
+        let body = r
+            .text()
+            .await
+            .unwrap()
+            .replace("http://www.w3.org/2000/svg", "");
+        assert!(
+            !body.contains("http://") && !body.contains("https://"),
+            "{a} names an outside URL"
+        );
+    }
+    problem(app.get("/assets/nope.js").await, StatusCode::NOT_FOUND).await;
 }

@@ -3,5 +3,6 @@
 mod api;
 mod helpers;
 mod policy;
+mod render;
 mod sim;
 mod train;
