@@ -64,4 +64,17 @@ for metric in charts/eval_success_local charts/eval_success_wide; do
   $bin plot --metric "$metric" --title "fighter-jammer: paper vs shaped reward, $name" --out "docs/experiments/reward-$name" \
     --curve "shaped=$(seeds $exp/abl/all)" --curve "paper (eq. 13)=$(seeds $exp/abl/paper_reward)"
 done
+# Final numbers behind the tables of docs/experiments.md.
+{
+  for sc in fighter-jammer fighter-decoy; do
+    echo "### $sc: algorithms"
+    python3 scripts/summarise-runs.py "docs/experiments/summary-alg-$sc.csv" \
+      "PPO=$(seeds $exp/alg/$sc/ppo)" "A2C=$(seeds $exp/alg/$sc/a2c)" "TRPO=$(seeds $exp/alg/$sc/trpo)"
+  done
+  echo "### fighter-jammer: ablation and reward"
+  args=("all tricks=$(seeds $exp/abl/all)")
+  for t in $tricks; do args+=("no $t=$(seeds $exp/abl/$t)"); done
+  args+=("paper reward=$(seeds $exp/abl/paper_reward)")
+  python3 scripts/summarise-runs.py docs/experiments/summary-ablation.csv "${args[@]}"
+} | tee docs/experiments/summary.md
 echo "experiments: done"

@@ -638,6 +638,12 @@ fn model_card(
             "- warm start (beyond the paper): behaviour cloning of the scripted tactic on {} transitions × {} epochs before RL\n",
             cfg.bc_steps, cfg.bc_epochs
         );
+        if cfg.dagger_rounds > 0 {
+            s += &format!(
+                "- then DAgger (beyond the paper): {} rounds of {} learner transitions labelled by the scripted tactic, {} epochs each\n",
+                cfg.dagger_rounds, cfg.dagger_steps, cfg.dagger_epochs
+            );
+        }
     }
     s += &format!(
         "- seed: {}\n- environment steps: {}\n",

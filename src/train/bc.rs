@@ -4,6 +4,9 @@
 //! actions and the value head onto the demonstrations' returns, then the configured
 //! algorithm fine-tunes as usual. Off unless `bc_steps > 0`.
 //!
+//! Optionally DAgger rounds follow: the cloned policy flies, the expert labels the
+//! states it reaches, and the policy is refitted on everything so far.
+//!
 //! The heading loss is periodic, (1 − cos πΔ)/π², because headings ±π are the same
 //! direction: a squared error would average a target of +0.99 and −0.99 into 0, east.
 
@@ -24,75 +27,97 @@ pub struct BcStats {
     pub value_loss: f64,
 }
 
-/// Clones the scripted tactic into `st.net` (see the module docs).
-pub fn warm_start(st: &mut TrainerState) -> anyhow::Result<BcStats> {
-    let cfg = st.cfg.clone();
-    let _ = base_scenario(&cfg)?;
-    let mut venv = st.venv.clone();
-    let mut obs = venv.reset(Rng::derive(cfg.seed, 4).next_u64());
-    let (n, d, a_dim) = (venv.len(), venv.obs_dim(), venv.act_dim());
-    let steps = (cfg.bc_steps as usize).div_ceil(n).max(1);
+/// Demonstrations: observations, the expert's actions, and value targets.
+#[derive(Default)]
+struct Dataset {
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    targets: Vec<f32>,
+}
+
+impl Dataset {
+    fn len(&self, obs_dim: usize) -> usize {
+        self.obs.len() / obs_dim
+    }
+}
+
+/// Rolls `steps` steps on `venv` and labels every visited state with the scripted
+/// action. The environments fly the expert's actions when `learner` is false
+/// (demonstrations) and the current policy mean when it is true (DAgger: the states the
+/// learner itself reaches, labelled by the expert). Returns the rollout (its `actions`
+/// are the labels) and the Monte-Carlo returns of the flown actions (λ = 1, V = 0; the
+/// unfinished tails are cut at the end).
+fn label_rollout(
+    st: &TrainerState,
+    venv: &mut crate::sim::VecEnv,
+    obs: &mut Vec<f32>,
+    steps: usize,
+    learner: bool,
+) -> (Rollout, Vec<f32>) {
+    let n = venv.len();
     let mut r = Rollout {
         num_envs: n,
         num_steps: steps,
         ..Rollout::default()
     };
     for _ in 0..steps {
-        let actions: Vec<f32> = venv
+        let labels: Vec<f32> = venv
             .envs()
             .iter()
             .flat_map(|e| scripted_action(e.scenario(), e.state()))
             .collect();
-        let step = venv.step(&actions).expect("action length matches");
-        r.obs.extend_from_slice(&obs);
-        r.actions.extend_from_slice(&actions);
+        let flown = if learner {
+            forward(&st.net, obs).mu
+        } else {
+            labels.clone()
+        };
+        let step = venv.step(&flown).expect("action length matches");
+        r.obs.extend_from_slice(obs);
+        r.actions.extend_from_slice(&labels);
         r.rewards.extend_from_slice(&step.rewards);
         r.terminated.extend_from_slice(&step.terminated);
         r.truncated.extend_from_slice(&step.truncated);
         r.bootstrap.extend(std::iter::repeat_n(0.0, n));
         r.values.extend(std::iter::repeat_n(0.0, n));
-        obs = step.obs;
+        *obs = step.obs;
     }
     r.last_values = vec![0.0; n];
-    // Monte-Carlo returns (λ = 1, V = 0); the unfinished tails are cut at the end.
-    let (_, returns) = gae(&r, cfg.gamma, 1.0);
-    if cfg.tricks.obs_norm {
-        st.obs_stats.update(&r.obs);
-        st.net.obs_mean = st.obs_stats.mean_f32();
-        st.net.obs_std = st.obs_stats.std_f32();
-    }
-    let targets: Vec<f32> = if cfg.tricks.value_norm {
-        st.ret_stats.update(&returns);
-        let (m, s) = (st.ret_stats.mean[0] as f32, st.ret_stats.std_f32()[0]);
-        st.net.value_offset = m;
-        st.net.value_scale = s;
+    let (_, returns) = gae(&r, st.cfg.gamma, 1.0);
+    (r, returns)
+}
+
+/// Value targets in the network's (possibly normalised) value scale.
+fn value_targets(st: &TrainerState, returns: &[f32]) -> Vec<f32> {
+    if st.cfg.tricks.value_norm {
+        let (m, s) = (st.net.value_offset, st.net.value_scale);
         returns.iter().map(|x| (x - m) / s).collect()
     } else {
-        returns
-    };
-    let total = n * steps;
-    let mut adam = Adam::new(&st.net.param_slices());
-    let mut idx: Vec<usize> = (0..total).collect();
-    let mut stats = BcStats {
-        transitions: total,
-        ..BcStats::default()
-    };
+        returns.to_vec()
+    }
+}
+
+/// `epochs` passes of minibatch regression of the policy mean onto the labels (periodic
+/// loss on headings, squared on speeds) and of the value onto the targets.
+fn fit(st: &mut TrainerState, data: &Dataset, epochs: usize, adam: &mut Adam, stats: &mut BcStats) {
+    let cfg = st.cfg.clone();
+    let (d, a_dim) = (st.net.obs_dim, st.net.act_dim);
+    let mut idx: Vec<usize> = (0..data.len(d)).collect();
     let pi = std::f32::consts::PI;
-    for epoch in 0..cfg.bc_epochs {
+    for epoch in 0..epochs {
         st.rng.shuffle(&mut idx);
         let (mut pl, mut vl, mut batches) = (0.0, 0.0, 0.0);
         for chunk in idx.chunks(cfg.minibatch_size.max(1)) {
             let m = chunk.len();
             let mb_obs: Vec<f32> = chunk
                 .iter()
-                .flat_map(|&i| r.obs[i * d..(i + 1) * d].iter().copied())
+                .flat_map(|&i| data.obs[i * d..(i + 1) * d].iter().copied())
                 .collect();
             let tape = forward(&st.net, &mb_obs);
             let mut dmu = vec![0.0f32; m * a_dim];
             let mut dv = vec![0.0f32; m];
             for (b, &i) in chunk.iter().enumerate() {
                 for k in 0..a_dim {
-                    let delta = tape.mu[b * a_dim + k] - r.actions[i * a_dim + k];
+                    let delta = tape.mu[b * a_dim + k] - data.actions[i * a_dim + k];
                     // Even components are headings (periodic), odd ones speeds.
                     if k % 2 == 0 {
                         pl += ((1.0 - (pi * delta).cos()) / (pi * pi)) as f64 / m as f64;
@@ -102,7 +127,7 @@ pub fn warm_start(st: &mut TrainerState) -> anyhow::Result<BcStats> {
                         dmu[b * a_dim + k] = delta / m as f32;
                     }
                 }
-                let err = tape.v[b] - targets[i];
+                let err = tape.v[b] - data.targets[i];
                 vl += (err * err) as f64 / m as f64;
                 dv[b] = (cfg.vf_coef as f32) * 2.0 * err / m as f32;
             }
@@ -116,11 +141,56 @@ pub fn warm_start(st: &mut TrainerState) -> anyhow::Result<BcStats> {
         stats.value_loss = vl / batches;
         tracing::info!(
             epoch,
+            transitions = data.len(d),
             policy_loss = stats.policy_loss,
             value_loss = stats.value_loss,
             "behaviour cloning"
         );
     }
+}
+
+/// Clones the scripted tactic into `st.net` (see the module docs), then runs the
+/// configured DAgger rounds.
+pub fn warm_start(st: &mut TrainerState) -> anyhow::Result<BcStats> {
+    let cfg = st.cfg.clone();
+    let _ = base_scenario(&cfg)?;
+    let mut venv = st.venv.clone();
+    let mut obs = venv.reset(Rng::derive(cfg.seed, 4).next_u64());
+    let n = venv.len();
+    let steps = (cfg.bc_steps as usize).div_ceil(n).max(1);
+    let (r, returns) = label_rollout(st, &mut venv, &mut obs, steps, false);
+    if cfg.tricks.obs_norm {
+        st.obs_stats.update(&r.obs);
+        st.net.obs_mean = st.obs_stats.mean_f32();
+        st.net.obs_std = st.obs_stats.std_f32();
+    }
+    if cfg.tricks.value_norm {
+        st.ret_stats.update(&returns);
+        st.net.value_offset = st.ret_stats.mean[0] as f32;
+        st.net.value_scale = st.ret_stats.std_f32()[0];
+    }
+    let mut data = Dataset {
+        targets: value_targets(st, &returns),
+        obs: r.obs,
+        actions: r.actions,
+    };
+    let mut adam = Adam::new(&st.net.param_slices());
+    let mut stats = BcStats::default();
+    fit(st, &data, cfg.bc_epochs, &mut adam, &mut stats);
+    // DAgger (Ross et al., 2011): fly the learner, label where it goes, refit. The
+    // learner's own mistakes (drifting toward an edge, say) are states the expert never
+    // visits, so plain cloning never learns to recover from them.
+    let dagger_steps = (cfg.dagger_steps as usize).div_ceil(n).max(1);
+    for round in 0..cfg.dagger_rounds {
+        let (r, returns) = label_rollout(st, &mut venv, &mut obs, dagger_steps, true);
+        let ends = r.terminated.iter().filter(|&&t| t).count();
+        tracing::info!(round, episodes_ended = ends, "dagger");
+        data.targets.extend(value_targets(st, &returns));
+        data.obs.extend_from_slice(&r.obs);
+        data.actions.extend_from_slice(&r.actions);
+        fit(st, &data, cfg.dagger_epochs, &mut adam, &mut stats);
+    }
+    stats.transitions = data.len(st.net.obs_dim);
     st.net
         .log_std
         .iter_mut()

@@ -173,6 +173,14 @@ pub struct TrainConfig {
     pub bc_steps: u64,
     /// Epochs of behaviour cloning over the demonstrations.
     pub bc_epochs: usize,
+    /// Beyond the paper: DAgger rounds after cloning (0 = off). Each flies the current
+    /// policy mean for `dagger_steps` transitions, labels every state it reaches with the
+    /// scripted action, adds them to the demonstrations and refits for `dagger_epochs`.
+    pub dagger_rounds: usize,
+    /// Transitions flown by the learner per DAgger round.
+    pub dagger_steps: u64,
+    /// Epochs over the aggregated demonstrations after each DAgger round.
+    pub dagger_epochs: usize,
 }
 
 impl Default for TrainConfig {
@@ -206,6 +214,9 @@ impl Default for TrainConfig {
             checkpoint_every: 50,
             bc_steps: 0,
             bc_epochs: 10,
+            dagger_rounds: 0,
+            dagger_steps: 100_000,
+            dagger_epochs: 3,
         }
     }
 }

@@ -155,3 +155,51 @@ fn config_files_parse_with_defaults_and_reject_unknown_fields() {
     };
     assert!(bad.validate().unwrap_err().contains("shared_trunk"));
 }
+
+/// Mean |heading error| (in action units) of `net` against the scripted tactic along
+/// the scripted tactic's own nominal episode.
+fn clone_error(cfg: &TrainConfig, net: &sead_planner::policy::ActorCritic) -> f64 {
+    let sc = base_scenario(cfg).unwrap();
+    let steps = crate::helpers::scripted_episode(&sc, &Situation::nominal(&sc));
+    let mut env = sead_planner::sim::Env::new(sc.clone()).unwrap();
+    let (mut obs, _) = env.reset_to(&Situation::nominal(&sc)).unwrap();
+    let mut err = 0.0;
+    for _ in 0..steps.len() {
+        let want = sead_planner::sim::tactic::scripted_action(env.scenario(), env.state());
+        let got = net.forward_one(&obs).0;
+        for k in (0..want.len()).step_by(2) {
+            let d = (got[k] - want[k]) as f64;
+            err += ((d + 1.0).rem_euclid(2.0) - 1.0).abs();
+        }
+        let r = env.step(&want).unwrap();
+        obs = r.obs;
+    }
+    err / steps.len() as f64
+}
+
+#[test]
+fn behaviour_cloning_with_dagger_clones_the_scripted_tactic() {
+    let mut cfg = easy(Algorithm::Ppo, 1024);
+    cfg.bc_steps = 8192;
+    cfg.bc_epochs = 4;
+    cfg.dagger_rounds = 1;
+    cfg.dagger_steps = 4096;
+    cfg.dagger_epochs = 2;
+    cfg.lr = 1e-3;
+    let before = TrainerState::new(cfg.clone()).unwrap();
+    let err_before = clone_error(&cfg, &before.export_net());
+    let mut st = TrainerState::new(cfg.clone()).unwrap();
+    let stats = sead_planner::train::bc::warm_start(&mut st).unwrap();
+    // The demonstrations plus one DAgger round of the learner's own states.
+    assert_eq!(stats.transitions, 8192 + 4096);
+    assert!(stats.policy_loss.is_finite() && stats.value_loss.is_finite());
+    let err_after = clone_error(&cfg, &st.export_net());
+    assert!(
+        err_after < 0.5 * err_before,
+        "heading error {err_before:.3} → {err_after:.3}"
+    );
+    // Deterministic like the rest of training.
+    let mut again = TrainerState::new(cfg.clone()).unwrap();
+    sead_planner::train::bc::warm_start(&mut again).unwrap();
+    assert_eq!(bits(&again), bits(&st));
+}
