@@ -182,6 +182,12 @@ pub struct ScenarioInfo {
 
 /// `GET /scenarios`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(example = json!({"scenarios": [{
+    "name": "fighter-decoy", "model": "fighter-decoy", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000,
+    "uavs": [{"role": "fighter", "max_speed_mps": 250.0, "range_km": 20.0, "nominal_start": {"x_km": 40.0, "y_km": 40.0}},
+             {"role": "decoy", "max_speed_mps": 250.0, "range_km": 0.0, "nominal_start": {"x_km": 30.0, "y_km": 30.0}}],
+    "sams": [{"range_km": 20.0, "jammed_range_km": 20.0, "nominal_pos": {"x_km": 80.0, "y_km": 80.0}}]
+}]}))]
 pub struct ScenarioList {
     /// The scenarios served.
     pub scenarios: Vec<ScenarioInfo>,
