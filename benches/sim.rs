@@ -1,6 +1,7 @@
 //! Criterion benchmarks of the simulator (single and vectorised env steps) and of policy
 //! inference per step (ONNX Runtime through ort at batch 1 and 256, and the Rust
-//! reference forward pass). Numbers go to docs/benchmarks.md.
+//! reference forward pass), of whole nominal plans, and of drawing them (SVG, PNG) and
+//! turning them into GeoJSON. Numbers go to docs/benchmarks.md.
 //!
 //! Run: `scripts/fetch-onnxruntime.sh && cargo bench --bench sim`.
 
@@ -102,6 +103,27 @@ fn plans(c: &mut Criterion) {
         });
         g.bench_function(format!("scripted_nominal/{name}"), |b| {
             b.iter(|| plan(&sc, black_box(&situation), &Scripted).unwrap().steps)
+        });
+        // The pictures and GeoJSON of the nominal plan (POST /plan/render, ?format=geojson).
+        let p = plan(&sc, &situation, &policy).unwrap();
+        let svg = sead_planner::render::plan_svg(&sc, &situation, &p, name);
+        g.bench_function(format!("svg_nominal/{name}"), |b| {
+            b.iter(|| sead_planner::render::plan_svg(&sc, black_box(&situation), &p, name).len())
+        });
+        g.bench_function(format!("png_nominal/{name}"), |b| {
+            b.iter(|| {
+                sead_planner::render::svg_to_png(black_box(&svg))
+                    .unwrap()
+                    .len()
+            })
+        });
+        let origin = sead_planner::geo::GeoOrigin::new(54.3, 10.1).unwrap();
+        g.bench_function(format!("geojson_nominal/{name}"), |b| {
+            b.iter(|| {
+                sead_planner::geo::plan_geojson(&sc, black_box(&situation), &p, origin, "id")
+                    .to_string()
+                    .len()
+            })
         });
     }
     g.finish();

@@ -40,7 +40,9 @@ impl Modify for BearerAuth {
         super::routes::get_model,
         super::routes::healthz,
         super::routes::readyz,
-        super::routes::metrics_text
+        super::routes::metrics_text,
+        super::page::index,
+        super::page::asset
     ),
     components(schemas(
         PlanRequest, SituationDto, PositionKm, PlanResponse, ModelRef, OutcomeDto, DecisionDto, CommandDto, TrackDto,
@@ -51,7 +53,8 @@ impl Modify for BearerAuth {
     tags(
         (name = "planning", description = "Mission planning"),
         (name = "models", description = "Loaded policies"),
-        (name = "health", description = "Probes and metrics")
+        (name = "health", description = "Probes and metrics"),
+        (name = "page", description = "The planning page for browsers")
     )
 )]
 pub struct ApiDoc;

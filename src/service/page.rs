@@ -17,7 +17,10 @@ const PLANNER_CSS: &str = include_str!("page/planner.css");
 const CSP: &str = "default-src 'self'; img-src 'self' data: blob:; style-src 'self'; \
                    script-src 'self'; connect-src 'self'; frame-ancestors 'none'";
 
-/// `GET /`: the planning page.
+/// The planning page: set up a situation on the map, plan, play back, download.
+#[utoipa::path(get, path = "/", tag = "page",
+    responses((status = 200, description = "The planning page (HTML; its script and style sheet are under /assets/)",
+        body = String, content_type = "text/html", example = json!("<!doctype html><html lang=\"en\">…</html>"))))]
 pub async fn index() -> Response {
     (
         [
@@ -30,7 +33,16 @@ pub async fn index() -> Response {
         .into_response()
 }
 
-/// `GET /assets/{file}`: the page's script and style sheet.
+/// The planning page's script (`planner.js`) and style sheet (`planner.css`).
+#[utoipa::path(get, path = "/assets/{file}", tag = "page",
+    params(("file" = String, Path, description = "`planner.js` or `planner.css`", example = "planner.js")),
+    responses(
+        (status = 200, description = "The asset", content(
+            (String = "text/javascript", example = json!("\"use strict\"; …")),
+            (String = "text/css", example = json!(":root { … }"))
+        )),
+        (status = 404, description = "No such asset", body = super::error::Problem, content_type = "application/problem+json"),
+    ))]
 pub async fn asset(Path(file): Path<String>) -> Result<Response, ApiError> {
     let (body, media) = match file.as_str() {
         "planner.js" => (PLANNER_JS, "text/javascript; charset=utf-8"),
