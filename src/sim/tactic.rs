@@ -3,22 +3,27 @@
 //! Every move is radial (straight toward the unit's nearest live SAM), so a unit never
 //! crosses another threat ring and, the map being convex, never leaves it.
 //! * Fighter–jammer: the jammer flies in to 1 km inside its jam range and holds; the
-//!   fighter stages 1.5 km outside the SAM's unjammed range and, once the SAM is
+//!   fighter stages 6.5 km outside the SAM's unjammed range and, once the SAM is
 //!   jammed, runs in to strike from the ring between the jammed range and its attack
 //!   range.
-//! * Fighter–decoy: both stage 1.5 km outside the SAM's range; when every fighter is
+//! * Fighter–decoy: both stage 6.5 km outside the SAM's range; when every fighter is
 //!   staged the decoy runs in and draws the shot; the fighter dashes in while the SAM
 //!   reloads, but only if it can reach its attack range before the SAM is ready.
 //!
-//! Holding is a radial back-and-forth at the lowest speed (a fixed-wing aircraft
-//! cannot stop), so a held unit drifts by at most one minimum-speed step.
+//! Holding is closing in at the lowest speed (a fixed-wing aircraft cannot stop), down
+//! to a floor 1.5 km outside the SAM's range, where the unit turns away; every command
+//! is a function of the observed state, so the tactic can be cloned.
 
 use super::action::command_to_action;
 use super::engine::State;
 use super::scenario::{Scenario, UavRole};
 
-/// How far outside a SAM's range units stage before they commit, km.
-pub const STAGE_KM: f64 = 1.5;
+/// How far outside a SAM's range units stage before they commit, km. Holding units
+/// close in slowly from here toward the hold floor.
+pub const STAGE_KM: f64 = 6.5;
+
+/// The closest a holding unit comes to a SAM's range, km outside it.
+pub const HOLD_FLOOR_KM: f64 = 1.5;
 
 /// The scripted action for every UAV in `state` (values in [-1, 1], heading and speed
 /// per UAV).
@@ -73,16 +78,19 @@ pub fn scripted_action(sc: &Scenario, st: &State) -> Vec<f32> {
         let to_sam = sam.pos - u.pos;
         let toward = to_sam.y.atan2(to_sam.x);
         let away = (-to_sam.y).atan2(-to_sam.x);
-        let min_step = step_km * sc.min_speed_frac;
-        // Only ever close in: a unit already inside its goal distance (but, from a fair
-        // start, outside any range that can hurt it) holds rather than backing off,
-        // which near the map edge could fly it off the map.
-        let (heading, dist_km) = if d > goal + min_step {
+        // Approach at a speed that tapers to the minimum at the goal; then hold by
+        // closing in at the minimum speed (a fixed-wing aircraft cannot stop). A unit
+        // holding outside a SAM's range turns away only at the hold floor, 1.5 km outside
+        // the range, which takes ~100 steps of waiting to reach. Holding is a function
+        // of the position alone, so a network can imitate it (an earlier back-and-forth
+        // on the step's parity could not be: the parity is not observed).
+        let floor = sam_spec.range_km + HOLD_FLOOR_KM;
+        let (heading, dist_km) = if d > goal {
             (toward, d - goal)
-        } else if st.step.is_multiple_of(2) {
-            (toward, 0.0)
-        } else {
+        } else if goal >= floor && d < floor {
             (away, 0.0)
+        } else {
+            (toward, 0.0)
         };
         let speed_mps = (dist_km / step_km).min(1.0) * spec.max_speed_mps;
         let a = command_to_action(heading, speed_mps, spec.max_speed_mps, sc.min_speed_frac);

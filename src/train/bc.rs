@@ -134,7 +134,11 @@ fn fit(st: &mut TrainerState, data: &Dataset, epochs: usize, adam: &mut Adam, st
             let mut g = st.net.zeros_like();
             backward(&st.net, &tape, &dmu, &dv, &vec![0.0; a_dim], &mut g);
             clip_grad_norm(&mut g, cfg.max_grad_norm);
-            adam.step(st.net.param_slices_mut(), g.param_slices(), cfg.lr * 3.0);
+            adam.step(
+                st.net.param_slices_mut(),
+                g.param_slices(),
+                cfg.bc_lr.unwrap_or(cfg.lr * 3.0),
+            );
             batches += 1.0;
         }
         stats.policy_loss = pl / batches;

@@ -173,6 +173,9 @@ pub struct TrainConfig {
     pub bc_steps: u64,
     /// Epochs of behaviour cloning over the demonstrations.
     pub bc_epochs: usize,
+    /// Adam step size of behaviour cloning and DAgger; unset = 3 × `lr` (so a gentle
+    /// fine-tuning `lr` does not also starve the cloning).
+    pub bc_lr: Option<f64>,
     /// Beyond the paper: DAgger rounds after cloning (0 = off). Each flies the current
     /// policy mean for `dagger_steps` transitions, labels every state it reaches with the
     /// scripted action, adds them to the demonstrations and refits for `dagger_epochs`.
@@ -214,6 +217,7 @@ impl Default for TrainConfig {
             checkpoint_every: 50,
             bc_steps: 0,
             bc_epochs: 10,
+            bc_lr: None,
             dagger_rounds: 0,
             dagger_steps: 100_000,
             dagger_epochs: 3,
