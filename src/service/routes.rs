@@ -475,9 +475,22 @@ pub async fn post_plan_render(
         prep.scenario.name,
         prep.policy.meta().model_name
     );
-    // Drawing (and above all rasterising) is CPU work: off the async threads.
+    // Drawing (and above all rasterising: ~20–30 ms for a PNG) is CPU work: off the
+    // async threads, and under the same admission and worker limits as a rollout.
+    let admitted = state
+        .admission
+        .clone()
+        .try_acquire_owned()
+        .map_err(|_| ApiError::Overloaded(state.max_in_flight))?;
+    let worker = state
+        .workers
+        .clone()
+        .acquire_owned()
+        .await
+        .map_err(|e| ApiError::Internal(e.to_string()))?;
     let picture =
         tokio::task::spawn_blocking(move || -> Result<(Vec<u8>, &'static str), String> {
+            let _permits = (admitted, worker);
             let svg = render::plan_svg(&prep.scenario, &prep.situation, &p, &title);
             if png {
                 #[cfg(feature = "png")]
