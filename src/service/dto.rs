@@ -103,15 +103,15 @@ pub struct PlanQuery {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({
     "type": "FeatureCollection",
-    "plan_id": "43faffaf821047cb9c9a5711d7a6f58c",
+    "plan_id": "6a40222bd278d924ec31cecfac1ff9de",
     "scenario": "fighter-jammer",
     "outcome": "success",
     "origin": {"lat_deg": 54.3, "lon_deg": 10.1},
     "features": [
-        {"type": "Feature", "geometry": {"type": "LineString", "coordinates": [[10.7152606, 54.6597288], [10.7294783, 54.6632272]]},
+        {"type": "Feature", "geometry": {"type": "LineString", "coordinates": [[10.7219032, 54.6597281], [10.7325797, 54.6663213]]},
          "properties": {"feature": "track", "uav": 0, "role": "fighter", "times_s": [0.0, 4.0]}},
-        {"type": "Feature", "geometry": {"type": "Point", "coordinates": [11.339935, 55.0194576]},
-         "properties": {"feature": "event", "kind": "sam_destroyed", "label": "SAM destroyed", "step": 34, "time_s": 136.0}}
+        {"type": "Feature", "geometry": {"type": "Point", "coordinates": [11.3549424, 55.0194563]},
+         "properties": {"feature": "event", "kind": "sam_destroyed", "label": "SAM destroyed", "step": 37, "time_s": 148.0}}
     ]
 }))]
 pub struct PlanGeoJson {
@@ -369,22 +369,22 @@ pub struct EventDto {
 /// A planned mission.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({
-    "plan_id": "43faffaf821047cb9c9a5711d7a6f58c",
+    "plan_id": "192f078b982601dba03d0a73c5ff6e6c",
     "scenario": "fighter-jammer",
     "model": {"name": "fighter-jammer", "version": "1", "algorithm": "ppo+bc",
-              "sha256": "f525c59cfaf4c9663e267ba335229101930f5498c671b518f2891433d424c05e"},
+              "sha256": "09f0a87722d88b37fa3988103b3612fed627c6a5f69e85462fd4dddf4f94e934"},
     "deterministic": true,
     "outcome": {"status": "success", "reason": null, "uav": null, "by_sam": null},
-    "steps": 34, "dt_s": 4.0, "mission_time_s": 136.0,
+    "steps": 37, "dt_s": 4.0, "mission_time_s": 148.0,
     "decisions": [{"step": 1, "t_start_s": 0.0, "commands": [
-        {"uav": 0, "role": "fighter", "heading_compass_deg": 67.115, "heading_math_rad": 0.3994, "speed_mps": 250.0},
-        {"uav": 1, "role": "jammer", "heading_compass_deg": 54.107, "heading_math_rad": 0.6264, "speed_mps": 250.0}]}],
-    "trajectory": [{"uav": 0, "role": "fighter", "points": [{"t_s": 0.0, "x_km": 40.0, "y_km": 40.0}, {"t_s": 4.0, "x_km": 40.921, "y_km": 40.389}]}],
+        {"uav": 0, "role": "fighter", "heading_compass_deg": 42.851, "heading_math_rad": 0.8229, "speed_mps": 250.0},
+        {"uav": 1, "role": "jammer", "heading_compass_deg": 38.297, "heading_math_rad": 0.9024, "speed_mps": 250.0}]}],
+    "trajectory": [{"uav": 0, "role": "fighter", "points": [{"t_s": 0.0, "x_km": 40.0, "y_km": 40.0}, {"t_s": 4.0, "x_km": 40.680, "y_km": 40.733}]}],
     "events": [{"step": 21, "time_s": 84.0, "kind": "jamming_on", "sam": 0, "uav": null},
-               {"step": 34, "time_s": 136.0, "kind": "sam_destroyed", "sam": 0, "uav": 0}],
+               {"step": 37, "time_s": 148.0, "kind": "sam_destroyed", "sam": 0, "uav": 0}],
     "waypoints": [{"uav": 0, "role": "fighter", "waypoints": [
         {"t_s": 0.0, "x_km": 40.0, "y_km": 40.0, "speed_mps": 0.0},
-        {"t_s": 16.0, "x_km": 43.746, "y_km": 41.397, "speed_mps": 250.0}]}]
+        {"t_s": 36.0, "x_km": 46.149, "y_km": 46.572, "speed_mps": 249.96}]}]
 }))]
 pub struct PlanResponse {
     /// Identifier of this plan: a hash of the request and the model, so the same input
@@ -546,13 +546,13 @@ pub fn plan_response(
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({
     "name": "fighter-decoy", "version": "1", "scenario": "fighter-decoy", "default_for_scenario": true,
-    "algorithm": "ppo+bc", "sha256": "ba21b7d2559ef6eaa1eb31489cc36c2afbb4a57b5e01c11e7c49764955d089a6",
+    "algorithm": "ppo+bc", "sha256": "b01b23778a87af66c29b7e3054de83f975067972c7b694dbfd6f12fcb2ec9347",
     "observation": "markov/1", "obs_dim": 22,
     "action_layout": "v1:fighter.heading,fighter.speed,decoy.heading,decoy.speed", "act_dim": 4,
-    "train_seed": 1, "train_steps": 1000448,
+    "train_seed": 1, "train_steps": 300032,
     "eval": {"scenario": "fighter-decoy", "policy": "ppo", "seed": 6822363689211920385_u64,
              "sets": [{"name": "local", "episodes": 1000, "success": 1000, "success_rate": 1.0,
-                       "shot_down": 0, "left_map": 0, "truncated": 0, "mean_steps_to_success": 54.8}]}
+                       "shot_down": 0, "left_map": 0, "truncated": 0, "mean_steps_to_success": 58.9}]}
 }))]
 pub struct ModelInfoDto {
     /// Model name.
@@ -587,9 +587,9 @@ pub struct ModelInfoDto {
 /// `GET /models`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({"models": [{"name": "fighter-jammer", "version": "1", "scenario": "fighter-jammer",
-    "default_for_scenario": true, "algorithm": "ppo+bc", "sha256": "f525c59cfaf4c9663e267ba335229101930f5498c671b518f2891433d424c05e",
+    "default_for_scenario": true, "algorithm": "ppo+bc", "sha256": "09f0a87722d88b37fa3988103b3612fed627c6a5f69e85462fd4dddf4f94e934",
     "observation": "markov/1", "obs_dim": 22, "action_layout": "v1:fighter.heading,fighter.speed,jammer.heading,jammer.speed",
-    "act_dim": 4, "train_seed": 1, "train_steps": 1000448, "eval": null}]}))]
+    "act_dim": 4, "train_seed": 1, "train_steps": 300032, "eval": null}]}))]
 pub struct ModelList {
     /// The loaded models.
     pub models: Vec<ModelInfoDto>,
