@@ -17,14 +17,9 @@ echo "-- hadolint"
 
 echo "-- schemathesis"
 cargo build --locked --quiet
-port=$("$py" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-./target/debug/sead-planner serve --addr "127.0.0.1:$port" --drain-s 0 >/tmp/sead-schemathesis-server.log 2>&1 &
-server=$!
-trap 'kill $server 2>/dev/null || true' EXIT
-for _ in $(seq 100); do
-  ./target/debug/sead-planner healthcheck --url "http://127.0.0.1:$port/readyz" 2>/dev/null && break
-  sleep 0.2
-done
+. scripts/lib/serve-bg.sh
+port=$(free_port)
+serve_bg ./target/debug/sead-planner "$port" /tmp/sead-schemathesis-server.log --drain-s 0
 # positive_data_acceptance is excluded: a schema-valid situation can still be invalid
 # (a UAV inside a SAM's range at t = 0, the wrong unit count for the scenario), which
 # JSON Schema cannot express; the API answers those with the documented 422.

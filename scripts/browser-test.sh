@@ -19,12 +19,7 @@ fi
 SEAD_ORT_LIB="$(scripts/fetch-onnxruntime.sh)"
 export SEAD_ORT_LIB
 cargo build --locked --quiet
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-./target/debug/sead-planner serve --addr "127.0.0.1:$port" --drain-s 0 >/tmp/sead-browser-server.log 2>&1 &
-server=$!
-trap 'kill $server 2>/dev/null || true' EXIT
-for _ in $(seq 100); do
-  ./target/debug/sead-planner healthcheck --url "http://127.0.0.1:$port/readyz" 2>/dev/null && break
-  sleep 0.2
-done
+. scripts/lib/serve-bg.sh
+port=$(free_port)
+serve_bg ./target/debug/sead-planner "$port" /tmp/sead-browser-server.log --drain-s 0
 BASE_URL="http://127.0.0.1:$port" node tests/browser/planning-page.mjs

@@ -12,13 +12,8 @@ command -v wrk >/dev/null || { echo "load-test: install wrk (apt-get install wrk
 SEAD_ORT_LIB="$(scripts/fetch-onnxruntime.sh)"
 export SEAD_ORT_LIB
 cargo build --release --locked --quiet
-./target/release/sead-planner serve --addr "127.0.0.1:$port" --max-in-flight 1024 >/tmp/sead-load-server.log 2>&1 &
-server=$!
-trap 'kill $server 2>/dev/null || true' EXIT
-for _ in $(seq 50); do
-  ./target/release/sead-planner healthcheck --url "http://127.0.0.1:$port/readyz" 2>/dev/null && break
-  sleep 0.2
-done
+. scripts/lib/serve-bg.sh
+serve_bg ./target/release/sead-planner "$port" /tmp/sead-load-server.log --max-in-flight 1024
 lua=$(mktemp --suffix=.lua)
 cat >"$lua" <<'LUA'
 wrk.method = "POST"

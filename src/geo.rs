@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 
 use crate::planner::Plan;
 use crate::render::{destroyed_sams, event_markers, rings};
-use crate::sim::{Outcome, Scenario, Situation};
+use crate::sim::{Scenario, Situation};
 
 /// Mean Earth radius (IUGG), km.
 pub const EARTH_RADIUS_KM: f64 = 6371.0088;
@@ -78,10 +78,6 @@ fn round7(v: f64) -> f64 {
     (v * 1e7).round() / 1e7
 }
 
-fn outcome_json(o: &Outcome) -> Value {
-    json!(o.label())
-}
-
 /// The plan as a GeoJSON FeatureCollection. Every feature's `properties.feature` says
 /// what it is: `track`, `start`, `sam`, `event` or `ring`. Polygons are closed and
 /// their rings run counter-clockwise (RFC 7946 §3.1.6).
@@ -135,18 +131,9 @@ pub fn plan_geojson(
             })
             .collect();
         ring.push(ring[0]);
-        let owner = if matches!(
-            r.kind,
-            crate::render::RingKind::SamRange | crate::render::RingKind::SamJammedRange
-        ) {
-            json!({"sam": r.owner})
-        } else {
-            json!({"uav": r.owner})
-        };
         let mut props = json!({"feature": "ring", "ring": r.kind.as_str(), "id": r.id(), "radius_km": r.radius_km});
-        if let (Some(p), Some(o)) = (props.as_object_mut(), owner.as_object()) {
-            p.extend(o.clone());
-        }
+        let owner_key = if r.kind.is_sam() { "sam" } else { "uav" };
+        props[owner_key] = json!(r.owner);
         features.push(feature(
             json!({"type": "Polygon", "coordinates": [ring]}),
             props,
@@ -156,7 +143,7 @@ pub fn plan_geojson(
         "type": "FeatureCollection",
         "plan_id": plan_id,
         "scenario": scenario.name,
-        "outcome": outcome_json(&plan.outcome),
+        "outcome": plan.outcome.label(),
         "origin": {"lat_deg": origin.lat_deg, "lon_deg": origin.lon_deg},
         "features": features,
     })

@@ -251,6 +251,11 @@ pub enum RingKind {
 }
 
 impl RingKind {
+    /// Whether the ring belongs to a SAM (else to a UAV).
+    pub fn is_sam(self) -> bool {
+        matches!(self, RingKind::SamRange | RingKind::SamJammedRange)
+    }
+
     /// Snake-case name, as GeoJSON properties and SVG `data-ring` use it.
     pub fn as_str(self) -> &'static str {
         match self {

@@ -19,6 +19,8 @@ use super::dto::{
 };
 use super::error::{ApiError, FieldError, Problem};
 use super::state::AppState;
+use tokio::sync::OwnedSemaphorePermit;
+
 use crate::geo::{self, GeoOrigin};
 use crate::planner::{plan, Controller, Plan, PlanError, Stochastic};
 use crate::policy::OnnxPolicy;
@@ -260,21 +262,31 @@ fn prepare(state: &AppState, req: &PlanRequest, need_origin: bool) -> Result<Pre
     })
 }
 
-/// Admission, then a worker, then the rollout on the blocking pool; records metrics.
-async fn execute(state: &AppState, prep: Prepared) -> Result<Planned, ApiError> {
+/// The permits any CPU task of a request holds while it runs on the blocking pool:
+/// admission (refused at once with 503 beyond `max_in_flight`), then a worker (waited
+/// for; `workers` of them bound the CPU in use).
+async fn cpu_permits(
+    state: &AppState,
+) -> Result<(OwnedSemaphorePermit, OwnedSemaphorePermit), ApiError> {
     let admitted = state
         .admission
         .clone()
         .try_acquire_owned()
         .map_err(|_| ApiError::Overloaded(state.max_in_flight))?;
-    metrics::gauge!("sead_plans_in_flight").increment(1.0);
-    let _in_flight = scopeguard(|| metrics::gauge!("sead_plans_in_flight").decrement(1.0));
     let worker = state
         .workers
         .clone()
         .acquire_owned()
         .await
         .map_err(|e| ApiError::Internal(e.to_string()))?;
+    Ok((admitted, worker))
+}
+
+/// Admission, then a worker, then the rollout on the blocking pool; records metrics.
+async fn execute(state: &AppState, prep: Prepared) -> Result<Planned, ApiError> {
+    let (admitted, worker) = cpu_permits(state).await?;
+    metrics::gauge!("sead_plans_in_flight").increment(1.0);
+    let _in_flight = scopeguard(|| metrics::gauge!("sead_plans_in_flight").decrement(1.0));
     let sc = prep.scenario.clone();
     let situation = prep.situation.clone();
     let pol = prep.policy.clone();
@@ -329,8 +341,11 @@ fn accepted(headers: &HeaderMap) -> Vec<String> {
         .filter_map(|item| {
             let mut parts = item.split(';').map(str::trim);
             let media = parts.next()?.to_ascii_lowercase();
-            let refused =
-                parts.any(|p| p.replace(' ', "") == "q=0" || p.replace(' ', "") == "q=0.0");
+            let refused = parts.any(|p| {
+                p.strip_prefix("q=")
+                    .and_then(|q| q.trim().parse::<f32>().ok())
+                    == Some(0.0)
+            });
             (!media.is_empty() && !refused).then_some(media)
         })
         .collect()
@@ -338,6 +353,37 @@ fn accepted(headers: &HeaderMap) -> Vec<String> {
 
 /// Media type of GeoJSON (RFC 7946).
 pub const GEO_JSON: &str = "application/geo+json";
+
+/// The error answers shared by every route that plans (`/plan`, `/plan/render`), for
+/// the OpenAPI document: one list, so the routes cannot drift apart.
+#[derive(utoipa::IntoResponses)]
+#[allow(dead_code)] // Only the OpenAPI document reads it.
+enum PlanErrors {
+    /// Malformed JSON or query.
+    #[response(status = 400, content_type = "application/problem+json")]
+    BadRequest(Problem),
+    /// Missing or wrong bearer token (when authentication is on).
+    #[response(status = 401, content_type = "application/problem+json")]
+    Unauthorized(Problem),
+    /// Unknown scenario or model.
+    #[response(status = 404, content_type = "application/problem+json")]
+    NotFound(Problem),
+    /// Request timeout.
+    #[response(status = 408, content_type = "application/problem+json")]
+    Timeout(Problem),
+    /// Body too large.
+    #[response(status = 413, content_type = "application/problem+json")]
+    TooLarge(Problem),
+    /// Not JSON.
+    #[response(status = 415, content_type = "application/problem+json")]
+    NotJson(Problem),
+    /// Invalid situation or options, each field named.
+    #[response(status = 422, content_type = "application/problem+json")]
+    Invalid(Problem),
+    /// Overloaded or not ready; retry after the Retry-After seconds.
+    #[response(status = 503, content_type = "application/problem+json")]
+    Unavailable(Problem),
+}
 
 /// Plan a mission.
 ///
@@ -365,14 +411,7 @@ pub const GEO_JSON: &str = "application/geo+json";
             (PlanResponse = "application/json"),
             (PlanGeoJson = "application/geo+json")
         )),
-        (status = 400, description = "Malformed JSON or query", body = Problem, content_type = "application/problem+json"),
-        (status = 401, description = "Missing or wrong bearer token (when authentication is on)", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "Unknown scenario or model", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "Request timeout", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid situation or options, each field named", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Overloaded or not ready; retry after the Retry-After seconds", body = Problem, content_type = "application/problem+json"),
+        PlanErrors,
     ),
     security((), ("bearer" = []))
 )]
@@ -444,15 +483,8 @@ fn picture_format(headers: &HeaderMap) -> Result<bool, ApiError> {
             (String = "image/svg+xml", example = json!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"920\" height=\"720\">…</svg>")),
             (Vec<u8> = "image/png")
         )),
-        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 401, description = "Missing or wrong bearer token (when authentication is on)", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "Unknown scenario or model", body = Problem, content_type = "application/problem+json"),
         (status = 406, description = "The Accept header allows neither SVG nor PNG", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "Request timeout", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid situation or options, each field named", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Overloaded or not ready; retry after the Retry-After seconds", body = Problem, content_type = "application/problem+json"),
+        PlanErrors,
     ),
     security((), ("bearer" = []))
 )]
@@ -477,20 +509,10 @@ pub async fn post_plan_render(
     );
     // Drawing (and above all rasterising: ~20–30 ms for a PNG) is CPU work: off the
     // async threads, and under the same admission and worker limits as a rollout.
-    let admitted = state
-        .admission
-        .clone()
-        .try_acquire_owned()
-        .map_err(|_| ApiError::Overloaded(state.max_in_flight))?;
-    let worker = state
-        .workers
-        .clone()
-        .acquire_owned()
-        .await
-        .map_err(|e| ApiError::Internal(e.to_string()))?;
+    let permits = cpu_permits(&state).await?;
     let picture =
         tokio::task::spawn_blocking(move || -> Result<(Vec<u8>, &'static str), String> {
-            let _permits = (admitted, worker);
+            let _permits = permits;
             let svg = render::plan_svg(&prep.scenario, &prep.situation, &p, &title);
             if png {
                 #[cfg(feature = "png")]

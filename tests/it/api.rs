@@ -73,6 +73,16 @@ fn nominal(scenario: &str) -> Value {
     })
 }
 
+/// The `field` of every entry of a problem's `errors`.
+fn error_fields(problem: &Value) -> Vec<String> {
+    problem["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["field"].as_str().unwrap().to_string())
+        .collect()
+}
+
 async fn problem(resp: reqwest::Response, status: StatusCode) -> Value {
     assert_eq!(resp.status(), status);
     let ct = resp
@@ -180,15 +190,10 @@ async fn every_error_class_answers_with_its_status_and_problem_shape() {
     bad["situation"]["uavs"][1] = json!({"x_km": 130.0, "y_km": 5.0});
     bad["max_steps"] = json!(999999);
     let v = problem(app.post_plan(&bad).await, StatusCode::UNPROCESSABLE_ENTITY).await;
-    let fields: Vec<&str> = v["errors"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| e["field"].as_str().unwrap())
-        .collect();
-    assert!(fields.contains(&"situation.uavs[0]"), "{v}");
-    assert!(fields.contains(&"situation.uavs[1]"), "{v}");
-    assert!(fields.contains(&"max_steps"), "{v}");
+    let fields = error_fields(&v);
+    for f in ["situation.uavs[0]", "situation.uavs[1]", "max_steps"] {
+        assert!(fields.iter().any(|x| x == f), "{f} in {v}");
+    }
     assert!(v["errors"].to_string().contains("inside its 40 km range"));
     // Wrong unit count → 422.
     let mut short = nominal("fighter-decoy");
@@ -591,12 +596,7 @@ async fn geojson_plans_for_both_scenarios() {
         StatusCode::UNPROCESSABLE_ENTITY,
     )
     .await;
-    let fields: Vec<&str> = v["errors"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| e["field"].as_str().unwrap())
-        .collect();
+    let fields = error_fields(&v);
     assert_eq!(fields, ["origin.lat_deg", "origin.lon_deg"]);
     let v = problem(
         post_with(&app, "/plan?format=kml", None, &nominal("fighter-decoy")).await,
