@@ -268,5 +268,77 @@ fn engine(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, env_steps, inference, plans, search, engine);
+/// Where a `POST /plan` request's CPU goes around the rollout, for the nominal
+/// fighter-jammer situation: parsing the body, checking it into a mission, the plan id,
+/// building the answer and serialising it (whole, and with `omit`).
+fn request(c: &mut Criterion) {
+    use sead_planner::api::plan::{plan_id, AnswerPart, ModelRef, PlanRequest, PlanResponse};
+    use sead_planner::planner::search::{plan_with_search, SearchOptions};
+    use sead_planner::planner::Cancel;
+    use sead_planner::sim::{Mission, Situation};
+    let lib = std::env::var_os("SEAD_ORT_LIB")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(".cache/onnxruntime/libonnxruntime.so")
+        });
+    let env = init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/fighter-jammer.onnx");
+    let policy = OnnxPolicy::load(env, &path, 1).unwrap();
+    let sc = policy.scenario().clone();
+    let body = br#"{"scenario":"fighter-jammer","situation":{"uavs":[{"x_km":40,"y_km":40},{"x_km":30,"y_km":30}],"sams":[{"x_km":80,"y_km":80}]}}"#;
+    let req: PlanRequest = serde_json::from_slice(body).unwrap();
+    let mission = Mission::new(sc.clone(), Situation::from(&req.situation)).unwrap();
+    let searched = plan_with_search(
+        &mission,
+        &policy,
+        policy.meta().log_std.as_deref(),
+        &SearchOptions::default(),
+        &Cancel::new(),
+    )
+    .unwrap();
+    let model = ModelRef::of(&policy);
+    let mut g = c.benchmark_group("request");
+    g.bench_function("parse/fighter-jammer", |b| {
+        b.iter(|| serde_json::from_slice::<PlanRequest>(black_box(body)).unwrap())
+    });
+    g.bench_function("mission/fighter-jammer", |b| {
+        b.iter(|| Mission::new(sc.clone(), Situation::from(black_box(&req.situation))).unwrap())
+    });
+    g.bench_function("plan_id/fighter-jammer", |b| {
+        b.iter(|| plan_id(black_box(&req), policy.sha256()))
+    });
+    let answer = |omit: &[AnswerPart]| {
+        PlanResponse::without(
+            "id".into(),
+            &mission,
+            model.clone(),
+            true,
+            &searched,
+            None,
+            omit,
+        )
+    };
+    g.bench_function("answer_build/fighter-jammer", |b| b.iter(|| answer(&[])));
+    let whole = answer(&[]);
+    eprintln!(
+        "request: the whole answer is {} bytes",
+        serde_json::to_vec(&whole).unwrap().len()
+    );
+    g.bench_function("answer_serialise/fighter-jammer", |b| {
+        b.iter(|| serde_json::to_vec(black_box(&whole)).unwrap().len())
+    });
+    let omit = [AnswerPart::Decisions, AnswerPart::Trajectory];
+    let small = answer(&omit);
+    eprintln!(
+        "request: without decisions and trajectory it is {} bytes",
+        serde_json::to_vec(&small).unwrap().len()
+    );
+    g.bench_function("answer_omit_decisions_trajectory/fighter-jammer", |b| {
+        b.iter(|| serde_json::to_vec(&answer(black_box(&omit))).unwrap().len())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, env_steps, inference, plans, search, engine, request);
 criterion_main!(benches);
