@@ -122,7 +122,7 @@ fn plans(c: &mut Criterion) {
         let origin = sead_planner::geo::GeoOrigin::new(54.3, 10.1).unwrap();
         g.bench_function(format!("geojson_nominal/{name}"), |b| {
             b.iter(|| {
-                let doc = PlanGeoJson::new(black_box(&mission), &p, origin, "id");
+                let doc = PlanGeoJson::new(black_box(&mission), &p, origin, None, "id");
                 serde_json::to_string(&doc).unwrap().len()
             })
         });

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::plan::{GeoOriginDto, OutcomeDto};
-use crate::geo::GeoOrigin;
+use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::geometry::{destroyed_sams, event_position, rings};
 use crate::planner::Plan;
 use crate::sim::Mission;
@@ -117,6 +117,17 @@ pub enum Properties {
         role: String,
         /// The time of every vertex, s.
         times_s: Vec<f64>,
+        /// The time of every vertex on the clock (RFC 3339, UTC), when the request gave
+        /// a `start_time`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        times: Option<Vec<String>>,
+        /// When the track starts (RFC 3339), with a `start_time`: for QGIS's temporal
+        /// controller ("separate fields for start and end").
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        start_time: Option<String>,
+        /// When the track ends (RFC 3339), with a `start_time`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        end_time: Option<String>,
     },
     /// A UAV's start.
     Start {
@@ -142,6 +153,9 @@ pub enum Properties {
         step: u32,
         /// Time, s.
         time_s: f64,
+        /// The same time on the clock (RFC 3339, UTC), with a `start_time`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        time: Option<String>,
     },
     /// A range ring.
     Ring {
@@ -169,10 +183,17 @@ fn feature(geometry: Geometry, properties: Properties) -> Feature {
 }
 
 impl PlanGeoJson {
-    /// The plan as a FeatureCollection placed on the Earth by `origin`. Polygons are
-    /// closed and their rings run counter-clockwise (RFC 7946 §3.1.6).
-    pub fn new(mission: &Mission, plan: &Plan, origin: GeoOrigin, plan_id: &str) -> PlanGeoJson {
-        let mut features = tracks(mission, plan, origin);
+    /// The plan as a FeatureCollection placed on the Earth by `origin`, its times on
+    /// the clock from `start` if given. Polygons are closed and their rings run
+    /// counter-clockwise (RFC 7946 §3.1.6).
+    pub fn new(
+        mission: &Mission,
+        plan: &Plan,
+        origin: GeoOrigin,
+        start: Option<StartTime>,
+        plan_id: &str,
+    ) -> PlanGeoJson {
+        let mut features = tracks(mission, plan, origin, start);
         let destroyed = destroyed_sams(plan);
         for (j, p) in mission.situation().sams.iter().enumerate() {
             features.push(feature(
@@ -195,6 +216,7 @@ impl PlanGeoJson {
                     label: e.kind.caption(mission.scenario()).to_string(),
                     step: e.step,
                     time_s: e.time_s,
+                    time: start.map(|s| s.at(e.time_s)),
                 },
             ));
         }
@@ -211,7 +233,12 @@ impl PlanGeoJson {
 }
 
 /// Per UAV, its track (a `LineString` with the time of every vertex) and its start.
-fn tracks(mission: &Mission, plan: &Plan, origin: GeoOrigin) -> Vec<Feature> {
+fn tracks(
+    mission: &Mission,
+    plan: &Plan,
+    origin: GeoOrigin,
+    start: Option<StartTime>,
+) -> Vec<Feature> {
     let mut out = Vec::new();
     for (i, (track, spec)) in plan.tracks.iter().zip(&mission.scenario().uavs).enumerate() {
         let mut coords: Vec<Position> = track.iter().map(|p| origin.position(*p)).collect();
@@ -229,6 +256,9 @@ fn tracks(mission: &Mission, plan: &Plan, origin: GeoOrigin) -> Vec<Feature> {
                 uav: i,
                 role: role.clone(),
                 times_s: (0..track.len()).map(|k| plan.time_at(k)).collect(),
+                times: start.map(|s| (0..track.len()).map(|k| s.at(plan.time_at(k))).collect()),
+                start_time: start.map(|s| s.at(plan.time_at(0))),
+                end_time: start.map(|s| s.at(plan.time_at(track.len() - 1))),
             },
         ));
         out.push(feature(

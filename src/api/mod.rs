@@ -12,6 +12,7 @@
 //! * [`scenario`] — scenarios as `GET /scenarios` describes them to front ends.
 
 pub mod geojson;
+pub mod ground;
 pub mod plan;
 pub mod scenario;
 

@@ -4,8 +4,9 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use utoipa::ToSchema;
 
-use crate::geo::GeoOrigin;
-use crate::planner::geometry::{event_position, waypoints};
+use crate::fields::FieldErrors;
+use crate::geo::{GeoOrigin, StartTime};
+use crate::planner::geometry::{event_position, waypoints, ACCEPTANCE_RADIUS_M, ROUTE_FIDELITY_M};
 use crate::planner::robust::{Estimate, Robustness, Uncertainty};
 use crate::planner::search::{SearchMode, SearchReport, Searched};
 use crate::planner::Plan;
@@ -38,23 +39,155 @@ impl From<[f64; 2]> for PositionKm {
     }
 }
 
+/// A unit's start, on the map in km or on the Earth in degrees (WGS 84; then the
+/// request's `origin`, or the documented default, places it on the map).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum UnitPosition {
+    /// On the map, km.
+    Km(PositionKm),
+    /// On the Earth, degrees.
+    Geo(PositionGeo),
+}
+
+/// A position on the Earth, degrees (WGS 84).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PositionGeo {
+    /// Latitude, degrees north, [-90, 90].
+    #[schema(example = 54.75, minimum = -90.0, maximum = 90.0)]
+    pub lat_deg: f64,
+    /// Longitude, degrees east, [-180, 180].
+    #[schema(example = 10.6, minimum = -180.0, maximum = 180.0)]
+    pub lon_deg: f64,
+}
+
+impl<'de> Deserialize<'de> for UnitPosition {
+    /// Either pair, never a mix, with an error that says so (an untagged enum would
+    /// only say that nothing matched).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Any {
+            x_km: Option<f64>,
+            y_km: Option<f64>,
+            lat_deg: Option<f64>,
+            lon_deg: Option<f64>,
+        }
+        let a = Any::deserialize(d)?;
+        match (a.x_km, a.y_km, a.lat_deg, a.lon_deg) {
+            (Some(x_km), Some(y_km), None, None) => Ok(UnitPosition::Km(PositionKm { x_km, y_km })),
+            (None, None, Some(lat_deg), Some(lon_deg)) => {
+                Ok(UnitPosition::Geo(PositionGeo { lat_deg, lon_deg }))
+            }
+            _ => Err(serde::de::Error::custom(
+                "give either x_km and y_km (map km) or lat_deg and lon_deg (degrees)",
+            )),
+        }
+    }
+}
+
+impl From<[f64; 2]> for UnitPosition {
+    fn from(p: [f64; 2]) -> Self {
+        UnitPosition::Km(p.into())
+    }
+}
+
 /// The initial situation: where every unit starts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SituationDto {
     /// UAV start positions in the scenario's order (`fighter-jammer`: fighter, jammer;
-    /// `fighter-decoy`: fighter, decoy).
-    pub uavs: Vec<PositionKm>,
-    /// SAM positions.
-    pub sams: Vec<PositionKm>,
+    /// `fighter-decoy`: fighter, decoy), each in km or in latitude and longitude.
+    pub uavs: Vec<UnitPosition>,
+    /// SAM positions, each in km or in latitude and longitude.
+    pub sams: Vec<UnitPosition>,
 }
 
-impl From<&SituationDto> for Situation {
-    fn from(s: &SituationDto) -> Self {
-        Situation {
-            uavs: s.uavs.iter().map(|p| [p.x_km, p.y_km]).collect(),
-            sams: s.sams.iter().map(|p| [p.x_km, p.y_km]).collect(),
+impl SituationDto {
+    fn units(&self) -> impl Iterator<Item = (String, &UnitPosition)> {
+        let uavs = self
+            .uavs
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (format!("uavs[{i}]"), p));
+        let sams = self
+            .sams
+            .iter()
+            .enumerate()
+            .map(|(j, p)| (format!("sams[{j}]"), p));
+        uavs.chain(sams)
+    }
+
+    /// The situation on the map, km, and the origin that places it on the Earth:
+    /// `origin` if given; else, when any unit is given in degrees, the default of
+    /// [`GeoOrigin::around`] those units; else none. Errors name the unit's field in
+    /// the unit the client used (`uavs[0].lat_deg`, or `uavs[0]` for a unit in degrees
+    /// that falls off the map).
+    pub fn to_map(
+        &self,
+        origin: Option<GeoOrigin>,
+        map_size_km: f64,
+    ) -> Result<(Situation, Option<GeoOrigin>), FieldErrors> {
+        let mut errors = FieldErrors::new();
+        let mut geo = Vec::new();
+        for (field, p) in self.units() {
+            if let UnitPosition::Geo(g) = p {
+                let e = crate::geo::check_lat_lon(g.lat_deg, g.lon_deg);
+                if e.is_empty() {
+                    geo.push((g.lat_deg, g.lon_deg));
+                }
+                errors.extend(e.under(&field));
+            }
         }
+        let origin = match origin {
+            Some(o) => Some(o),
+            None if geo.is_empty() => None,
+            None => {
+                let o = GeoOrigin::around(&geo, map_size_km);
+                if o.is_none() && errors.is_empty() {
+                    errors.push(
+                        "origin",
+                        "these units are too near a pole for the default origin: give one",
+                    );
+                }
+                o
+            }
+        };
+        if !errors.is_empty() {
+            return Err(errors);
+        }
+        let place = |field: String, p: &UnitPosition, errors: &mut FieldErrors| match (p, origin) {
+            (UnitPosition::Km(k), _) => [k.x_km, k.y_km],
+            (UnitPosition::Geo(g), Some(o)) => {
+                let m = o.to_map(g.lat_deg, g.lon_deg);
+                let l = map_size_km;
+                if !(0.0..=l).contains(&m[0]) || !(0.0..=l).contains(&m[1]) {
+                    errors.push(
+                        field,
+                        format!(
+                            "({}°, {}°) is at ({:.2}, {:.2}) km from the origin ({}°, {}°), \
+                             outside the map [0, {l}]²",
+                            g.lat_deg,
+                            g.lon_deg,
+                            m[0],
+                            m[1],
+                            o.lat_deg(),
+                            o.lon_deg()
+                        ),
+                    );
+                }
+                m
+            }
+            (UnitPosition::Geo(_), None) => [f64::NAN, f64::NAN],
+        };
+        let uavs = (self.uavs.iter().enumerate())
+            .map(|(i, p)| place(format!("uavs[{i}]"), p, &mut errors))
+            .collect();
+        let sams = (self.sams.iter().enumerate())
+            .map(|(j, p)| place(format!("sams[{j}]"), p, &mut errors))
+            .collect();
+        errors.or_ok((Situation { uavs, sams }, origin))
     }
 }
 
@@ -64,6 +197,52 @@ impl From<&Situation> for SituationDto {
             uavs: s.uavs.iter().map(|&p| p.into()).collect(),
             sams: s.sams.iter().map(|&p| p.into()).collect(),
         }
+    }
+}
+
+/// The altitude each UAV flies at in ground-station files and waypoints, m above
+/// its start (the simulator is 2-D): one number for every UAV, or one per UAV.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum AltitudeDto {
+    /// The same for every UAV.
+    All(f64),
+    /// One per UAV, in the scenario's order.
+    PerUav(Vec<f64>),
+}
+
+/// Default altitude of every UAV, m above its start.
+pub const DEFAULT_ALTITUDE_M: f64 = 1000.0;
+/// Highest altitude accepted, m.
+pub const MAX_ALTITUDE_M: f64 = 20_000.0;
+
+impl AltitudeDto {
+    /// The altitude of each of `n` UAVs, checked: finite, in (0, 20 000] m, one per UAV.
+    pub fn per_uav(a: Option<&AltitudeDto>, n: usize) -> Result<Vec<f64>, FieldErrors> {
+        let mut errors = FieldErrors::new();
+        let v = match a {
+            None => vec![DEFAULT_ALTITUDE_M; n],
+            Some(AltitudeDto::All(h)) => vec![*h; n],
+            Some(AltitudeDto::PerUav(v)) => {
+                if v.len() != n {
+                    errors.push(
+                        "altitude_m",
+                        format!("needs one altitude per UAV ({n}), got {}", v.len()),
+                    );
+                }
+                v.clone()
+            }
+        };
+        if let Some(h) = v
+            .iter()
+            .find(|h| !(h.is_finite() && **h > 0.0 && **h <= MAX_ALTITUDE_M))
+        {
+            errors.push(
+                "altitude_m",
+                format!("must be above 0 and at most {MAX_ALTITUDE_M} m (got {h})"),
+            );
+        }
+        errors.or_ok(v)
     }
 }
 
@@ -94,10 +273,21 @@ pub struct PlanRequest {
     /// Seed of the sampled actions when `deterministic` is false (0 to 2⁶³ − 1).
     #[schema(minimum = 0, maximum = 9_223_372_036_854_775_807_i64)]
     pub seed: Option<u64>,
-    /// Where the map's (0, 0) corner is on the Earth: needed for GeoJSON output
-    /// (`POST /plan?format=geojson`); with it, the JSON answer's events carry latitude
-    /// and longitude too.
+    /// Where the map's (0, 0) corner is on the Earth. Needed for GeoJSON and the
+    /// ground-station files unless a unit is given in degrees (then it defaults to the
+    /// point 50√2 km south-west of the centre of those units, so that they sit around
+    /// the map's centre). With an origin, the answer's decisions, trajectory, events
+    /// and waypoints carry latitude and longitude too.
     pub origin: Option<GeoOriginDto>,
+    /// The mission's start, RFC 3339 (e.g. `2026-12-14T09:30:00Z`): with it, every
+    /// time in the answer is absolute too (`time`, UTC), and GeoJSON features carry
+    /// RFC 3339 times.
+    #[schema(example = "2026-12-14T09:30:00Z")]
+    pub start_time: Option<String>,
+    /// Altitude of each UAV in the ground-station files and waypoints, m above its
+    /// start: one number, or one per UAV (default 1000; at most 20 000).
+    #[schema(example = json!([1000.0, 1200.0]))]
+    pub altitude_m: Option<AltitudeDto>,
     /// Planning by search (default: `auto`, with the server's default budget).
     pub search: Option<SearchRequest>,
     /// Position uncertainty: with it, the answer estimates the plan's success
@@ -191,6 +381,8 @@ impl PlanRequest {
             deterministic: None,
             seed: None,
             origin: None,
+            start_time: None,
+            altitude_m: None,
             search: None,
             uncertainty: None,
             omit: None,
@@ -298,6 +490,13 @@ pub struct CommandDto {
     pub heading_math_rad: f64,
     /// Ground speed, m/s.
     pub speed_mps: f64,
+    /// Where the UAV is when the command starts: latitude, degrees, when the plan has
+    /// an origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lat_deg: Option<f64>,
+    /// Longitude there, degrees, when the plan has an origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lon_deg: Option<f64>,
 }
 
 /// The commands of one decision step, held for `dt_s` seconds from `t_start_s`.
@@ -307,12 +506,16 @@ pub struct DecisionDto {
     pub step: u32,
     /// Start of the step, s.
     pub t_start_s: f64,
+    /// Start of the step on the clock (RFC 3339, UTC), when the request gave a
+    /// `start_time`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_time: Option<String>,
     /// Commands of the UAVs alive at the start of the step.
     pub commands: Vec<CommandDto>,
 }
 
 /// A point of a track.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct TrackPoint {
     /// Time, s.
     pub t_s: f64,
@@ -320,6 +523,15 @@ pub struct TrackPoint {
     pub x_km: f64,
     /// North, km.
     pub y_km: f64,
+    /// Latitude, degrees, when the plan has an origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lat_deg: Option<f64>,
+    /// Longitude, degrees, when the plan has an origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lon_deg: Option<f64>,
+    /// The same time on the clock (RFC 3339, UTC), when the request gave a `start_time`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<String>,
 }
 
 /// A UAV's trajectory, one point per step while alive.
@@ -335,7 +547,7 @@ pub struct TrackDto {
 }
 
 /// A turn point for a controller: fly from the previous waypoint to this one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Waypoint {
     /// Time of arrival, s.
     pub t_s: f64,
@@ -343,8 +555,17 @@ pub struct Waypoint {
     pub x_km: f64,
     /// North, km.
     pub y_km: f64,
-    /// Speed on the leg that ends here, m/s (0 for the start).
+    /// Speed on the leg that ends here, m/s; for the start, the first leg's.
     pub speed_mps: f64,
+    /// Latitude, degrees, when the plan has an origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lat_deg: Option<f64>,
+    /// Longitude, degrees, when the plan has an origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lon_deg: Option<f64>,
+    /// The same time on the clock (RFC 3339, UTC), when the request gave a `start_time`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<String>,
 }
 
 /// A UAV's route simplified to turn points.
@@ -355,6 +576,13 @@ pub struct RouteDto {
     /// Role.
     #[schema(value_type = String)]
     pub role: Name,
+    /// Altitude to fly at, m above the start (the request's `altitude_m`).
+    pub altitude_m: f64,
+    /// Radius within which a waypoint counts as reached, m; flying the waypoints so
+    /// stays within `fidelity_m` of the planned track.
+    pub acceptance_radius_m: f64,
+    /// Largest distance of such a flight from the planned track, m.
+    pub fidelity_m: f64,
     /// Waypoints from the start to the last position.
     pub waypoints: Vec<Waypoint>,
 }
@@ -385,6 +613,9 @@ pub struct EventDto {
     /// Where it happened, longitude (degrees), when the request gave an `origin`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lon_deg: Option<f64>,
+    /// The same time on the clock (RFC 3339, UTC), when the request gave a `start_time`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<String>,
 }
 
 /// A planned mission.
@@ -428,6 +659,13 @@ pub struct PlanResponse {
     pub dt_s: f64,
     /// Mission time, s.
     pub mission_time_s: f64,
+    /// The origin that places the map on the Earth: the request's, or the default
+    /// chosen for units given in degrees. Absent without either.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<GeoOriginDto>,
+    /// The mission's start (RFC 3339, UTC), when the request gave one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_time: Option<String>,
     /// The decision sequence (absent when the request's `omit` names it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub decisions: Option<Vec<DecisionDto>>,
@@ -576,26 +814,56 @@ impl From<&SearchReport> for SearchDto {
     }
 }
 
+/// Where and when a plan happens: what turns its km and seconds into degrees and
+/// clock times, and each UAV's altitude.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Placement {
+    /// The map's (0, 0) corner on the Earth.
+    pub origin: Option<GeoOrigin>,
+    /// The mission's start on the clock.
+    pub start: Option<StartTime>,
+    /// Each UAV's altitude, m above its start (default [`DEFAULT_ALTITUDE_M`]).
+    pub altitudes_m: Vec<f64>,
+}
+
+impl Placement {
+    /// Latitude and longitude of a map point, when there is an origin.
+    pub fn lat_lon(&self, p: [f64; 2]) -> (Option<f64>, Option<f64>) {
+        match self.origin {
+            Some(o) => {
+                let [lon, lat] = o.position(p);
+                (Some(lat), Some(lon))
+            }
+            None => (None, None),
+        }
+    }
+
+    /// The clock time `t_s` after the start, when there is a start.
+    pub fn time(&self, t_s: f64) -> Option<String> {
+        self.start.map(|s| s.at(t_s))
+    }
+
+    /// UAV `uav`'s altitude, m.
+    pub fn altitude_m(&self, uav: usize) -> f64 {
+        self.altitudes_m
+            .get(uav)
+            .copied()
+            .unwrap_or(DEFAULT_ALTITUDE_M)
+    }
+}
+
 impl PlanResponse {
-    /// The answer for `plan` of `mission`, every part included. With an `origin`,
-    /// events carry latitude and longitude too.
+    /// The answer for `plan` of `mission`, every part included, placed on the Earth
+    /// and the clock by `place`.
     pub fn new(
         plan_id: String,
         mission: &Mission,
         model: ModelRef,
         deterministic: bool,
         searched: &Searched,
-        origin: Option<GeoOrigin>,
+        place: &Placement,
     ) -> PlanResponse {
-        Self::without(
-            plan_id,
-            mission,
-            model,
-            deterministic,
-            searched,
-            origin,
-            &[],
-        )
+        Self::without(plan_id, mission, model, deterministic, searched, place, &[])
     }
 
     /// The answer without the parts in `omit` (they are not even built).
@@ -605,7 +873,7 @@ impl PlanResponse {
         model: ModelRef,
         deterministic: bool,
         searched: &Searched,
-        origin: Option<GeoOrigin>,
+        place: &Placement,
         omit: &[AnswerPart],
     ) -> PlanResponse {
         let keep = |p: AnswerPart| !omit.contains(&p);
@@ -620,10 +888,12 @@ impl PlanResponse {
             steps: plan.steps,
             dt_s: plan.dt_s,
             mission_time_s: plan.mission_time_s,
-            decisions: keep(AnswerPart::Decisions).then(|| decisions(plan, &roles)),
-            trajectory: keep(AnswerPart::Trajectory).then(|| trajectory(plan, &roles)),
-            events: keep(AnswerPart::Events).then(|| events(mission, plan, origin)),
-            waypoints: keep(AnswerPart::Waypoints).then(|| routes(plan, &roles)),
+            origin: place.origin.map(Into::into),
+            start_time: place.time(0.0),
+            decisions: keep(AnswerPart::Decisions).then(|| decisions(plan, &roles, place)),
+            trajectory: keep(AnswerPart::Trajectory).then(|| trajectory(plan, &roles, place)),
+            events: keep(AnswerPart::Events).then(|| events(mission, plan, place)),
+            waypoints: keep(AnswerPart::Waypoints).then(|| routes(plan, &roles, place)),
             search: (&searched.report).into(),
             robustness: None,
         }
@@ -639,28 +909,38 @@ impl Roles<'_> {
     }
 }
 
-fn decisions(plan: &Plan, roles: &Roles) -> Vec<DecisionDto> {
+fn decisions(plan: &Plan, roles: &Roles, place: &Placement) -> Vec<DecisionDto> {
     plan.decisions
         .iter()
-        .map(|d| DecisionDto {
+        .enumerate()
+        .map(|(k, d)| DecisionDto {
             step: d.step,
             t_start_s: d.t_start_s,
+            start_time: place.time(d.t_start_s),
             commands: d
                 .commands
                 .iter()
-                .map(|c| CommandDto {
-                    uav: c.uav,
-                    role: roles.of(c.uav),
-                    heading_compass_deg: c.heading_compass_deg,
-                    heading_math_rad: c.heading_math_rad,
-                    speed_mps: c.speed_mps,
+                .map(|c| {
+                    let (lat_deg, lon_deg) = match place.origin {
+                        Some(_) => place.lat_lon(plan.tracks[c.uav][k]),
+                        None => (None, None),
+                    };
+                    CommandDto {
+                        uav: c.uav,
+                        role: roles.of(c.uav),
+                        heading_compass_deg: c.heading_compass_deg,
+                        heading_math_rad: c.heading_math_rad,
+                        speed_mps: c.speed_mps,
+                        lat_deg,
+                        lon_deg,
+                    }
                 })
                 .collect(),
         })
         .collect()
 }
 
-fn trajectory(plan: &Plan, roles: &Roles) -> Vec<TrackDto> {
+fn trajectory(plan: &Plan, roles: &Roles, place: &Placement) -> Vec<TrackDto> {
     plan.tracks
         .iter()
         .enumerate()
@@ -670,22 +950,28 @@ fn trajectory(plan: &Plan, roles: &Roles) -> Vec<TrackDto> {
             points: t
                 .iter()
                 .enumerate()
-                .map(|(k, p)| TrackPoint {
-                    t_s: plan.time_at(k),
-                    x_km: p[0],
-                    y_km: p[1],
+                .map(|(k, p)| {
+                    let (lat_deg, lon_deg) = place.lat_lon(*p);
+                    TrackPoint {
+                        t_s: plan.time_at(k),
+                        x_km: p[0],
+                        y_km: p[1],
+                        lat_deg,
+                        lon_deg,
+                        time: place.time(plan.time_at(k)),
+                    }
                 })
                 .collect(),
         })
         .collect()
 }
 
-fn events(mission: &Mission, plan: &Plan, origin: Option<GeoOrigin>) -> Vec<EventDto> {
+fn events(mission: &Mission, plan: &Plan, place: &Placement) -> Vec<EventDto> {
     plan.events
         .iter()
         .map(|e| {
             let p = event_position(mission, plan, e);
-            let geo = origin.map(|o| o.position(p));
+            let (lat_deg, lon_deg) = place.lat_lon(p);
             EventDto {
                 step: e.step,
                 time_s: e.time_s,
@@ -694,25 +980,35 @@ fn events(mission: &Mission, plan: &Plan, origin: Option<GeoOrigin>) -> Vec<Even
                 uav: e.kind.uav(),
                 x_km: p[0],
                 y_km: p[1],
-                lat_deg: geo.map(|g| g[1]),
-                lon_deg: geo.map(|g| g[0]),
+                lat_deg,
+                lon_deg,
+                time: place.time(e.time_s),
             }
         })
         .collect()
 }
 
-fn routes(plan: &Plan, roles: &Roles) -> Vec<RouteDto> {
+fn routes(plan: &Plan, roles: &Roles, place: &Placement) -> Vec<RouteDto> {
     (0..plan.tracks.len())
         .map(|i| RouteDto {
             uav: i,
             role: roles.of(i),
+            altitude_m: place.altitude_m(i),
+            acceptance_radius_m: ACCEPTANCE_RADIUS_M,
+            fidelity_m: ROUTE_FIDELITY_M,
             waypoints: waypoints(plan, i)
                 .into_iter()
-                .map(|w| Waypoint {
-                    t_s: w.t_s,
-                    x_km: w.pos_km[0],
-                    y_km: w.pos_km[1],
-                    speed_mps: w.speed_mps,
+                .map(|w| {
+                    let (lat_deg, lon_deg) = place.lat_lon(w.pos_km);
+                    Waypoint {
+                        t_s: w.t_s,
+                        x_km: w.pos_km[0],
+                        y_km: w.pos_km[1],
+                        speed_mps: w.speed_mps,
+                        lat_deg,
+                        lon_deg,
+                        time: place.time(w.t_s),
+                    }
                 })
                 .collect(),
         })

@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 
 use super::{scenario_by_name, LoadedPolicy, PolicyArg, SearchArgs};
-use crate::api::plan::{plan_id, PlanRequest, PlanResponse};
+use crate::api::plan::{plan_id, Placement, PlanRequest, PlanResponse};
 use crate::planner::search::{plan_with_search, SearchMode};
 use crate::planner::{Cancel, Plan};
 use crate::render::{picture_title, plan_svg};
@@ -101,7 +101,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         request.search = args.search.request();
         let model = policy.model_ref()?;
         let id = plan_id(&request, &model.sha256);
-        let answer = PlanResponse::new(id, &mission, model, true, &searched, None);
+        let answer = PlanResponse::new(id, &mission, model, true, &searched, &Placement::default());
         println!("{}", serde_json::to_string_pretty(&answer)?);
     } else {
         print_summary(&mission, &searched.plan, &policy.label());

@@ -158,7 +158,8 @@ pub struct Waypoint {
     pub t_s: f64,
     /// Position, km.
     pub pos_km: [f64; 2],
-    /// Speed on the leg that ends here, m/s (0 for the start).
+    /// Speed on the leg that ends here, m/s; for the start, the speed of the first
+    /// leg (0 when the UAV never moves).
     pub speed_mps: f64,
 }
 
@@ -166,23 +167,38 @@ pub struct Waypoint {
 pub const TURN_DEG: f64 = 2.0;
 /// Speed change above which a track point is a turn point, m/s.
 pub const SPEED_CHANGE_MPS: f64 = 1.0;
+/// Largest distance of any planned track point from the straight legs between the
+/// waypoints, km: the simplification's tolerance.
+pub const ROUTE_TOLERANCE_KM: f64 = 0.1;
+/// Acceptance radius of every waypoint for an autopilot, m (MAVLink's
+/// `MAV_CMD_NAV_WAYPOINT` param 2): the tolerance again, so that a vehicle that
+/// turns for the next leg as soon as it is within this radius stays within
+/// [`ROUTE_FIDELITY_M`] of the planned track.
+pub const ACCEPTANCE_RADIUS_M: f64 = ROUTE_TOLERANCE_KM * 1e3;
+/// Distance within which flying the waypoints (straight legs, each waypoint accepted
+/// within [`ACCEPTANCE_RADIUS_M`]) reproduces the planned track, m: tolerance plus
+/// acceptance radius. Every point of such a flight lies within the acceptance radius
+/// of a leg, and every point of a leg within the tolerance of the track.
+pub const ROUTE_FIDELITY_M: f64 = ROUTE_TOLERANCE_KM * 1e3 + ACCEPTANCE_RADIUS_M;
 
 /// Simplifies UAV `uav`'s track to turn points: a point is kept where the next command
 /// turns by more than [`TURN_DEG`] or changes speed by more than [`SPEED_CHANGE_MPS`],
-/// plus the first and the last.
+/// where skipping it would put a track point more than [`ROUTE_TOLERANCE_KM`] off the
+/// leg, plus the first and the last.
 pub fn waypoints(plan: &Plan, uav: usize) -> Vec<Waypoint> {
     let track = &plan.tracks[uav];
-    let mut out = vec![Waypoint {
-        t_s: plan.time_at(0),
-        pos_km: track[0],
-        speed_mps: 0.0,
-    }];
     let cmds: Vec<(f64, f64)> = plan
         .decisions
         .iter()
         .filter_map(|d| d.commands.iter().find(|c| c.uav == uav))
         .map(|c| (c.heading_math_rad, c.speed_mps))
         .collect();
+    let mut out = vec![Waypoint {
+        t_s: plan.time_at(0),
+        pos_km: track[0],
+        speed_mps: if track.len() > 1 { cmds[0].1 } else { 0.0 },
+    }];
+    let mut from = 0;
     for k in 1..track.len() {
         let last = k + 1 == track.len();
         let (h, v) = cmds[k - 1];
@@ -191,13 +207,33 @@ pub fn waypoints(plan: &Plan, uav: usize) -> Vec<Waypoint> {
                 - std::f64::consts::PI;
             dh.abs().to_degrees() > TURN_DEG || (v2 - v).abs() > SPEED_CHANGE_MPS
         });
-        if turn || last {
+        // Would the leg from the last waypoint straight to the next point leave a
+        // track point between them too far off?
+        let strays = !last
+            && (from + 1..=k).any(|j| {
+                segment_distance(track[j], track[from], track[k + 1]) > ROUTE_TOLERANCE_KM
+            });
+        if turn || last || strays {
             out.push(Waypoint {
                 t_s: plan.time_at(k),
                 pos_km: track[k],
                 speed_mps: v,
             });
+            from = k;
         }
     }
     out
+}
+
+/// Distance from `p` to the segment `a`–`b`, in their unit.
+pub fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    };
+    let (qx, qy) = (a[0] + t * dx - p[0], a[1] + t * dy - p[1]);
+    (qx * qx + qy * qy).sqrt()
 }

@@ -8,13 +8,14 @@ use std::sync::Arc;
 use super::error::ApiError;
 use super::negotiate::AnswerForm;
 use super::state::AppState;
-use crate::api::plan::{plan_id, PlanRequest, SearchModeDto};
+use crate::api::plan::SituationDto;
+use crate::api::plan::{plan_id, AltitudeDto, Placement, PlanRequest, SearchModeDto};
 use crate::fields::FieldErrors;
-use crate::geo::GeoOrigin;
+use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::robust::Uncertainty;
 use crate::planner::search::{Prior, SearchMode, SearchOptions};
 use crate::policy::OnnxPolicy;
-use crate::sim::{Mission, Situation};
+use crate::sim::Mission;
 
 /// How the policy's actions are taken.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,8 +39,9 @@ pub struct PlanJob {
     pub mission: Mission,
     /// Mean or sampled actions.
     pub actions: Actions,
-    /// Where the map is on the Earth, if the request said.
-    pub origin: Option<GeoOrigin>,
+    /// Where the map is on the Earth (the request's origin, or the default for units
+    /// given in degrees), when the mission starts, and each UAV's altitude.
+    pub place: Placement,
     /// How to search.
     pub search: SearchOptions,
     /// Estimate the plan's success under this uncertainty, if asked.
@@ -78,27 +80,63 @@ impl PlanJob {
             }
         }
         let actions = actions(req, &policy, &mut errors);
-        let origin = origin(req, form, &mut errors);
+        let origin = origin(req, &mut errors);
+        let start = req.start_time.as_deref().and_then(|t| {
+            StartTime::parse(t)
+                .map_err(|m| errors.push("start_time", m))
+                .ok()
+        });
+        let altitudes_m = AltitudeDto::per_uav(req.altitude_m.as_ref(), scenario.uavs.len())
+            .map_err(|e| errors.extend(e))
+            .unwrap_or_default();
         let mut search = search(req, state, actions, &mut errors);
         let uncertainty = uncertainty(req, state, &mut errors);
         if search.mode == SearchMode::Best {
             // `best` under uncertainty ranks its candidates by their estimated success.
             search.robust = uncertainty.clone();
         }
-        let mission = Mission::new(scenario, Situation::from(&req.situation))
-            .map_err(|e| errors.extend(e.under("situation")))
-            .ok();
+        // Units in degrees become map km here, once; an origin they imply is the
+        // plan's origin from now on.
+        let mut origin = origin;
+        let mission = match req.situation.to_map(origin, scenario.map_size_km) {
+            Ok((situation, o)) => {
+                origin = o;
+                Mission::new(scenario, situation)
+                    .map_err(|e| errors.extend(e.under("situation")))
+                    .ok()
+            }
+            Err(e) => {
+                errors.extend(e.under("situation"));
+                None
+            }
+        };
+        if form.needs_origin() && origin.is_none() && errors.is_empty() {
+            errors.push(
+                "origin",
+                "this output needs the map's geographic origin \
+                 ({\"lat_deg\": …, \"lon_deg\": …}), or units given in degrees",
+            );
+        }
         let (Some(mission), true) = (mission, errors.is_empty()) else {
             return Err(errors.into());
         };
-        let plan_id = plan_id(req, policy.sha256());
+        // The id of a plan asked in degrees is the id of the same plan asked in the km
+        // they convert to, with the origin that converts them: one plan, one id.
+        let mut canonical = req.clone();
+        canonical.situation = SituationDto::from(mission.situation());
+        canonical.origin = origin.map(Into::into);
+        let plan_id = plan_id(&canonical, policy.sha256());
         tracing::Span::current().record("plan_id", plan_id.as_str());
         Ok(PlanJob {
             plan_id,
             policy,
             mission,
             actions,
-            origin,
+            place: Placement {
+                origin,
+                start,
+                altitudes_m,
+            },
             search,
             uncertainty,
         })
@@ -228,20 +266,10 @@ fn actions(req: &PlanRequest, policy: &OnnxPolicy, errors: &mut FieldErrors) -> 
     }
 }
 
-fn origin(req: &PlanRequest, form: AnswerForm, errors: &mut FieldErrors) -> Option<GeoOrigin> {
-    match req.origin {
-        Some(o) => GeoOrigin::new(o.lat_deg, o.lon_deg)
+fn origin(req: &PlanRequest, errors: &mut FieldErrors) -> Option<GeoOrigin> {
+    req.origin.and_then(|o| {
+        GeoOrigin::new(o.lat_deg, o.lon_deg)
             .map_err(|e| errors.extend(e.under("origin")))
-            .ok(),
-        None => {
-            if form.needs_origin() {
-                errors.push(
-                    "origin",
-                    "GeoJSON output needs the map's geographic origin \
-                     ({\"lat_deg\": …, \"lon_deg\": …})",
-                );
-            }
-            None
-        }
-    }
+            .ok()
+    })
 }

@@ -6,6 +6,7 @@ use serde::Deserialize;
 use utoipa::ToSchema;
 
 use super::error::ApiError;
+use crate::api::ground::Firmware;
 
 /// Media type of GeoJSON (RFC 7946).
 pub const GEO_JSON: &str = "application/geo+json";
@@ -21,12 +22,19 @@ pub enum AnswerForm {
     Svg,
     /// A PNG picture.
     Png,
+    /// A QGroundControl `.plan` file of one UAV; needs an origin.
+    Qgc,
+    /// A MAVLink `QGC WPL 110` waypoint file of one UAV; needs an origin.
+    Wpl,
 }
 
 impl AnswerForm {
     /// Whether the request must give a geographic origin for this form.
     pub fn needs_origin(self) -> bool {
-        self == AnswerForm::GeoJson
+        matches!(
+            self,
+            AnswerForm::GeoJson | AnswerForm::Qgc | AnswerForm::Wpl
+        )
     }
 
     /// The media type of the answer.
@@ -36,6 +44,9 @@ impl AnswerForm {
             AnswerForm::GeoJson => GEO_JSON,
             AnswerForm::Svg => "image/svg+xml",
             AnswerForm::Png => "image/png",
+            // QGroundControl's plan files are JSON; it registers no media type.
+            AnswerForm::Qgc => "application/json",
+            AnswerForm::Wpl => "text/plain; charset=utf-8",
         }
     }
 }
@@ -49,15 +60,27 @@ pub enum PlanFormat {
     Json,
     /// The plan as a GeoJSON FeatureCollection (RFC 7946); needs `origin`.
     Geojson,
+    /// One UAV's QGroundControl `.plan` file; needs `origin` (or units in degrees).
+    Qgc,
+    /// One UAV's MAVLink waypoint file (`QGC WPL 110`, `.waypoints`); needs `origin`
+    /// (or units in degrees).
+    Wpl,
 }
 
 /// Query parameters of `POST /plan`.
-#[derive(Debug, Clone, Copy, Default, Deserialize, utoipa::IntoParams)]
+#[derive(Debug, Clone, Default, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct PlanQuery {
-    /// `json` (default) or `geojson` (a FeatureCollection; the request needs `origin`).
+    /// `json` (default), `geojson` (a FeatureCollection), `qgc` (a QGroundControl
+    /// `.plan` of one UAV) or `wpl` (a `QGC WPL 110` waypoint file of one UAV). All but
+    /// `json` need the request's `origin`, or units given in degrees.
     /// `Accept: application/geo+json` asks for GeoJSON too.
     pub format: Option<PlanFormat>,
+    /// For `qgc` and `wpl`: the UAV, by index (`0`) or role (`fighter`); default 0.
+    #[param(example = "fighter")]
+    pub uav: Option<String>,
+    /// For `qgc`: the autopilot firmware, `px4` (default) or `ardupilot`.
+    pub firmware: Option<Firmware>,
 }
 
 /// The form of a `POST /plan` answer: the query's `format` if given, else the one of
@@ -67,6 +90,8 @@ pub fn plan_form(query: &PlanQuery, headers: &HeaderMap) -> Result<AnswerForm, A
     match query.format {
         Some(PlanFormat::Geojson) => Ok(AnswerForm::GeoJson),
         Some(PlanFormat::Json) => Ok(AnswerForm::Json),
+        Some(PlanFormat::Qgc) => Ok(AnswerForm::Qgc),
+        Some(PlanFormat::Wpl) => Ok(AnswerForm::Wpl),
         None => choose(headers, &[AnswerForm::Json, AnswerForm::GeoJson]).ok_or(
             ApiError::NotAcceptable("application/json, application/geo+json"),
         ),

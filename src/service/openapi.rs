@@ -10,9 +10,11 @@ use super::error::Problem;
 use super::negotiate::PlanFormat;
 use super::routes;
 use crate::api::geojson::{Feature, Geometry, PlanGeoJson, Properties};
+use crate::api::ground::Firmware;
 use crate::api::plan::{
-    CommandDto, DecisionDto, EventDto, GeoOriginDto, ModelRef, OutcomeDto, PlanRequest,
-    PlanResponse, PositionKm, RouteDto, SituationDto, TrackDto, TrackPoint, Waypoint,
+    AltitudeDto, CommandDto, DecisionDto, EventDto, GeoOriginDto, ModelRef, OutcomeDto,
+    PlanRequest, PlanResponse, PositionGeo, PositionKm, RouteDto, SituationDto, TrackDto,
+    TrackPoint, UnitPosition, Waypoint,
 };
 use crate::api::scenario::{SamInfo, ScenarioInfo, ScenarioList, UavInfo};
 use crate::fields::FieldError;
@@ -53,7 +55,7 @@ impl Modify for BearerAuth {
         PlanRequest, SituationDto, PositionKm, PlanResponse, ModelRef, OutcomeDto, DecisionDto, CommandDto, TrackDto,
         TrackPoint, RouteDto, Waypoint, EventDto, ModelList, ModelInfoDto, Health, Problem, FieldError,
         GeoOriginDto, PlanFormat, PlanGeoJson, Feature, Geometry, Properties, ScenarioList,
-        ScenarioInfo, UavInfo, SamInfo
+        ScenarioInfo, UavInfo, SamInfo, UnitPosition, PositionGeo, AltitudeDto, Firmware
     )),
     modifiers(&BearerAuth),
     tags(

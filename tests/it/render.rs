@@ -216,7 +216,13 @@ pub fn check_rfc7946(doc: &Value, lat0: f64, lon0: f64) -> Vec<Value> {
 fn geojson_follows_rfc_7946_for_both_scenarios() {
     for (scenario, rings) in [("fighter-jammer", 4), ("fighter-decoy", 2)] {
         let (mission, p) = shipped_nominal(scenario);
-        let doc = PlanGeoJson::new(&mission, &p, GeoOrigin::new(54.3, 10.1).unwrap(), "id");
+        let doc = PlanGeoJson::new(
+            &mission,
+            &p,
+            GeoOrigin::new(54.3, 10.1).unwrap(),
+            None,
+            "id",
+        );
         let doc = serde_json::to_value(doc).unwrap();
         let features = check_rfc7946(&doc, 54.3, 10.1);
         let of = |kind: &str| {

@@ -6,8 +6,10 @@ use axum::http::{header, HeaderMap};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 
+use crate::api::ground::{uav_index, GroundMission};
 use crate::api::plan::{ModelRef, PlanRequest, PlanResponse, RobustnessDto};
 use crate::api::PlanGeoJson;
+use crate::fields::FieldErrors;
 use crate::planner::search::Searched;
 use crate::render::{picture_title, plan_svg, PlannedBy};
 use crate::service::error::{ApiError, Problem};
@@ -73,9 +75,12 @@ async fn plan_request(
 
 /// Plan a mission.
 ///
-/// Returns the decision sequence, trajectory, events and waypoints as JSON; with
-/// `format=geojson` (or `Accept: application/geo+json`) and an `origin`, the plan as a
-/// GeoJSON FeatureCollection instead.
+/// Returns the decision sequence, trajectory, events and waypoints as JSON. Units may
+/// be given in km or in latitude and longitude (WGS 84). With a geographic origin (the
+/// request's `origin`, or the default for units in degrees): `format=geojson` (or
+/// `Accept: application/geo+json`) gives the plan as a GeoJSON FeatureCollection;
+/// `format=qgc` one UAV's QGroundControl `.plan` file and `format=wpl` its MAVLink
+/// `QGC WPL 110` waypoint file (choose the UAV with `uav`, by index or role).
 #[utoipa::path(
     post,
     path = "/plan",
@@ -90,12 +95,20 @@ async fn plan_request(
             "scenario": "fighter-decoy",
             "situation": {"uavs": [{"x_km": 20.0, "y_km": 20.0}, {"x_km": 30.0, "y_km": 30.0}], "sams": [{"x_km": 80.0, "y_km": 80.0}]},
             "origin": {"lat_deg": 54.3, "lon_deg": 10.1}
+        }))),
+        ("degrees" = (summary = "Units in latitude and longitude, a start time and altitudes (for format=qgc or wpl too)", value = json!({
+            "scenario": "fighter-jammer",
+            "situation": {"uavs": [{"lat_deg": 54.66, "lon_deg": 10.72}, {"lat_deg": 54.57, "lon_deg": 10.57}], "sams": [{"lat_deg": 55.02, "lon_deg": 11.35}]},
+            "origin": {"lat_deg": 54.3, "lon_deg": 10.1},
+            "start_time": "2026-12-14T09:30:00Z",
+            "altitude_m": [1000.0, 1200.0]
         })))
     )),
     responses(
-        (status = 200, description = "The plan (JSON, or GeoJSON with format=geojson)", content(
+        (status = 200, description = "The plan: JSON; GeoJSON with format=geojson; one UAV's QGroundControl .plan (JSON, `Content-Disposition: attachment`) with format=qgc, or its `QGC WPL 110` waypoint file (text) with format=wpl", content(
             (PlanResponse = "application/json"),
-            (PlanGeoJson = "application/geo+json")
+            (PlanGeoJson = "application/geo+json"),
+            (String = "text/plain", example = json!("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t54.6597281\t10.7219032\t0\t1\n"))
         )),
         (status = 406, description = "The Accept header allows neither JSON nor GeoJSON", body = Problem, content_type = "application/problem+json"),
         PlanErrors,
@@ -109,15 +122,36 @@ pub async fn post_plan(
     AppJson(req): AppJson<PlanRequest>,
 ) -> Result<Response, ApiError> {
     let form = plan_form(&query, &headers)?;
+    if !matches!(form, AnswerForm::Qgc | AnswerForm::Wpl) && query.uav.is_some() {
+        return Err(ApiError::BadQuery(
+            "`uav` chooses the UAV of a ground-station file: use it with format=qgc or format=wpl"
+                .into(),
+        ));
+    }
+    if form != AnswerForm::Qgc && query.firmware.is_some() {
+        return Err(ApiError::BadQuery(
+            "`firmware` is for QGroundControl plans: use it with format=qgc".into(),
+        ));
+    }
+    let uav = match form {
+        AnswerForm::Qgc | AnswerForm::Wpl => Some(query.uav.clone()),
+        _ => None,
+    };
     let Planned {
         job,
         searched,
         robustness,
     } = plan_request(&state, &req, form).await?;
     let timing = server_timing(&searched);
-    match (form, job.origin) {
+    match (form, job.place.origin) {
         (AnswerForm::GeoJson, Some(origin)) => {
-            let body = PlanGeoJson::new(&job.mission, &searched.plan, origin, &job.plan_id);
+            let body = PlanGeoJson::new(
+                &job.mission,
+                &searched.plan,
+                origin,
+                job.place.start,
+                &job.plan_id,
+            );
             Ok((
                 [
                     (header::CONTENT_TYPE, form.media_type().to_string()),
@@ -127,7 +161,40 @@ pub async fn post_plan(
             )
                 .into_response())
         }
-        (AnswerForm::GeoJson, None) => Err(ApiError::Internal("origin checked but missing".into())),
+        (AnswerForm::Qgc | AnswerForm::Wpl, Some(origin)) => {
+            let i = uav_index(&job.mission, uav.flatten().as_deref()).map_err(|m| {
+                let mut e = FieldErrors::new();
+                e.push("uav", m);
+                ApiError::from(e)
+            })?;
+            let m = GroundMission::new(&job.mission, &searched.plan, origin, &job.place, i);
+            let (body, ext) = if form == AnswerForm::Qgc {
+                let plan = m.to_qgc(query.firmware.unwrap_or_default());
+                (
+                    serde_json::to_vec_pretty(&plan)
+                        .map_err(|e| ApiError::Internal(e.to_string()))?,
+                    "plan",
+                )
+            } else {
+                (m.to_wpl().into_bytes(), "waypoints")
+            };
+            let disposition = format!(
+                "attachment; filename=\"{}\"",
+                m.file_name(&job.plan_id, ext)
+            );
+            Ok((
+                [
+                    (header::CONTENT_TYPE, form.media_type().to_string()),
+                    (header::CONTENT_DISPOSITION, disposition),
+                    timing,
+                ],
+                body,
+            )
+                .into_response())
+        }
+        (AnswerForm::GeoJson | AnswerForm::Qgc | AnswerForm::Wpl, None) => {
+            Err(ApiError::Internal("origin checked but missing".into()))
+        }
         _ => {
             let mut answer = PlanResponse::without(
                 job.plan_id.clone(),
@@ -135,7 +202,7 @@ pub async fn post_plan(
                 ModelRef::of(&job.policy),
                 job.actions == Actions::Deterministic,
                 &searched,
-                job.origin,
+                &job.place,
                 req.omit.as_deref().unwrap_or_default(),
             );
             if let (Some(r), Some(u)) = (&robustness, &job.uncertainty) {

@@ -1,0 +1,503 @@
+//! Plans on the Earth: WGS 84 geodesy against Karney's own Python implementation,
+//! situations given in degrees, absolute times, and the ground-station files read back
+//! by the libraries ground stations use (pymavlink, MAVSDK).
+
+use reqwest::StatusCode;
+use sead_planner::eval::{eval_sets, TRAINING_EVAL_SEED};
+use sead_planner::geo::GeoOrigin;
+use sead_planner::planner::geometry::{
+    segment_distance, waypoints, ACCEPTANCE_RADIUS_M, ROUTE_FIDELITY_M, ROUTE_TOLERANCE_KM,
+};
+use sead_planner::planner::{plan_mission, Controller, Scripted};
+use sead_planner::policy::OnnxPolicy;
+use sead_planner::sim::Mission;
+use serde_json::{json, Value};
+
+use crate::api::{content_type, error_fields, nominal, post_with, problem, spawn_app};
+use crate::helpers::{ort_env, python};
+
+/// Metres between two nearby points given as (lat, lon) degrees.
+fn metres(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let dlat = (a[0] - b[0]) * 111_320.0;
+    let dlon = (a[1] - b[1] + 540.0).rem_euclid(360.0) - 180.0;
+    let dlon = dlon * 111_320.0 * a[0].to_radians().cos();
+    (dlat * dlat + dlon * dlon).sqrt()
+}
+
+#[test]
+fn geodesy_matches_the_reference_within_a_metre() {
+    let out = std::process::Command::new(python())
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/tools/geodesy_reference.py"
+        ))
+        .output()
+        .expect("python with geographiclib (scripts/setup-python.sh)");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cases: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(cases.len(), 100);
+    let f = |v: &Value, i: usize| v[i].as_f64().unwrap();
+    let mut worst: f64 = 0.0;
+    for c in &cases {
+        let o = GeoOrigin::new(f(&c["origin"], 0), f(&c["origin"], 1)).unwrap();
+        // Forward: map km to degrees.
+        let [lon, lat] = o.to_lon_lat([f(&c["map_km"], 0), f(&c["map_km"], 1)]);
+        let e = metres([lat, lon], [f(&c["lat_lon"], 0), f(&c["lat_lon"], 1)]);
+        // Inverse: degrees to map km.
+        let m = o.to_map(f(&c["inverse_lat_lon"], 0), f(&c["inverse_lat_lon"], 1));
+        let want = [f(&c["inverse_map_km"], 0), f(&c["inverse_map_km"], 1)];
+        let ei = ((m[0] - want[0]).powi(2) + (m[1] - want[1]).powi(2)).sqrt() * 1e3;
+        assert!(
+            e < 1.0 && ei < 1.0,
+            "band {}: forward {e} m, inverse {ei} m",
+            c["band"]
+        );
+        worst = worst.max(e).max(ei);
+    }
+    // Both sides are Karney's algorithm: far below the metre the issue asks for.
+    assert!(worst < 1e-3, "worst {worst} m");
+}
+
+/// The nominal situation of `scenario` given in degrees: each unit's km position
+/// converted by `origin` (what a front end in degrees would send).
+fn in_degrees(scenario: &str, origin: GeoOrigin) -> Value {
+    let mut body = nominal(scenario);
+    for side in ["uavs", "sams"] {
+        for p in body["situation"][side].as_array_mut().unwrap() {
+            let [lon, lat] =
+                origin.to_lon_lat([p["x_km"].as_f64().unwrap(), p["y_km"].as_f64().unwrap()]);
+            *p = json!({"lat_deg": lat, "lon_deg": lon});
+        }
+    }
+    body
+}
+
+#[tokio::test]
+async fn a_plan_in_degrees_is_the_plan_in_the_km_they_convert_to() {
+    let app = spawn_app().await;
+    let origin = GeoOrigin::new(54.3, 10.1).unwrap();
+    for scenario in ["fighter-jammer", "fighter-decoy"] {
+        let mut deg = in_degrees(scenario, origin);
+        deg["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
+        // The km positions the server computes for those degrees.
+        let mut km = deg.clone();
+        for side in ["uavs", "sams"] {
+            for p in km["situation"][side].as_array_mut().unwrap() {
+                let m = origin.to_map(
+                    p["lat_deg"].as_f64().unwrap(),
+                    p["lon_deg"].as_f64().unwrap(),
+                );
+                *p = json!({"x_km": m[0], "y_km": m[1]});
+            }
+        }
+        let a = app.post_plan(&deg).await;
+        assert_eq!(a.status(), StatusCode::OK);
+        let a = a.text().await.unwrap();
+        let b = app.post_plan(&km).await.text().await.unwrap();
+        if a != b {
+            let (va, vb): (Value, Value) = (
+                serde_json::from_str(&a).unwrap(),
+                serde_json::from_str(&b).unwrap(),
+            );
+            let differs: Vec<&String> = va
+                .as_object()
+                .unwrap()
+                .iter()
+                .filter(|(k, v)| vb.get(k.as_str()) != Some(v))
+                .map(|(k, _)| k)
+                .collect();
+            panic!("{scenario}: the answers differ in {differs:?}");
+        }
+        let v: Value = serde_json::from_str(&a).unwrap();
+        assert_eq!(v["outcome"]["status"], "success");
+        assert_eq!(v["origin"], json!({"lat_deg": 54.3, "lon_deg": 10.1}));
+        // Every part carries degrees: decisions, trajectory, events, waypoints.
+        assert!(v["decisions"][0]["commands"][0]["lat_deg"].is_f64());
+        assert!(v["trajectory"][0]["points"][1]["lon_deg"].is_f64());
+        assert!(v["events"][0]["lat_deg"].is_f64());
+        let w0 = &v["waypoints"][0]["waypoints"][0];
+        let start = deg["situation"]["uavs"][0].clone();
+        assert!(
+            metres(
+                [
+                    w0["lat_deg"].as_f64().unwrap(),
+                    w0["lon_deg"].as_f64().unwrap()
+                ],
+                [
+                    start["lat_deg"].as_f64().unwrap(),
+                    start["lon_deg"].as_f64().unwrap()
+                ]
+            ) < 0.02,
+            "the first waypoint is the start"
+        );
+        assert!(
+            w0["speed_mps"].as_f64().unwrap() > 0.0,
+            "no speed 0 at the start"
+        );
+    }
+}
+
+#[tokio::test]
+async fn degrees_without_an_origin_get_the_documented_default() {
+    let app = spawn_app().await;
+    let body = in_degrees("fighter-jammer", GeoOrigin::new(-33.9, 151.2).unwrap());
+    let v: Value = app.post_plan(&body).await.json().await.unwrap();
+    assert_eq!(v["outcome"]["status"], "success", "{v}");
+    let o = GeoOrigin::new(
+        v["origin"]["lat_deg"].as_f64().unwrap(),
+        v["origin"]["lon_deg"].as_f64().unwrap(),
+    )
+    .unwrap();
+    // The units' box is centred on the map: its centre within 1 km of (50, 50).
+    let pts: Vec<[f64; 2]> = ["uavs", "sams"]
+        .iter()
+        .flat_map(|s| body["situation"][*s].as_array().unwrap().clone())
+        .map(|p| {
+            [
+                p["lat_deg"].as_f64().unwrap(),
+                p["lon_deg"].as_f64().unwrap(),
+            ]
+        })
+        .collect();
+    let mid = |i: usize| {
+        let lo = pts.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min);
+        let hi = pts.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max);
+        (lo + hi) / 2.0
+    };
+    let c = o.to_map(mid(0), mid(1));
+    assert!(
+        (c[0] - 50.0).abs() < 1.0 && (c[1] - 50.0).abs() < 1.0,
+        "{c:?}"
+    );
+    // With that origin, GeoJSON and the ground-station files need nothing more.
+    let r = post_with(&app, "/plan?format=geojson", None, &body).await;
+    assert_eq!(r.status(), StatusCode::OK);
+}
+
+#[tokio::test]
+async fn bad_degrees_are_named_in_the_unit_the_client_used() {
+    let app = spawn_app().await;
+    let mut body = in_degrees("fighter-jammer", GeoOrigin::new(54.3, 10.1).unwrap());
+    body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
+    body["situation"]["uavs"][0] = json!({"lat_deg": 95.0, "lon_deg": 10.2});
+    body["situation"]["uavs"][1] = json!({"lat_deg": 54.2, "lon_deg": 10.2});
+    body["start_time"] = json!("14/12/2026 09:30");
+    body["altitude_m"] = json!([1000.0]);
+    let v = problem(app.post_plan(&body).await, StatusCode::UNPROCESSABLE_ENTITY).await;
+    assert_eq!(
+        error_fields(&v),
+        ["start_time", "altitude_m", "situation.uavs[0].lat_deg"]
+    );
+    // In range, but south of the map's corner: the unit is named, with its degrees.
+    body["situation"]["uavs"][0] = json!({"lat_deg": 54.6, "lon_deg": 10.7});
+    body["start_time"] = json!("2026-12-14T09:30:00Z");
+    body["altitude_m"] = json!(800.0);
+    let v = problem(app.post_plan(&body).await, StatusCode::UNPROCESSABLE_ENTITY).await;
+    assert_eq!(error_fields(&v), ["situation.uavs[1]"]);
+    let msg = v["errors"][0]["message"].as_str().unwrap();
+    assert!(
+        msg.contains("54.2°") && msg.contains("outside the map"),
+        "{msg}"
+    );
+    // A mix of km and degrees in one unit.
+    body["situation"]["uavs"][1] = json!({"lat_deg": 54.6, "x_km": 3.0});
+    let v = problem(app.post_plan(&body).await, StatusCode::UNPROCESSABLE_ENTITY).await;
+    assert!(v["detail"]
+        .as_str()
+        .unwrap()
+        .contains("give either x_km and y_km"));
+}
+
+#[tokio::test]
+async fn start_times_make_every_time_absolute() {
+    let app = spawn_app().await;
+    let mut body = nominal("fighter-decoy");
+    body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
+    body["start_time"] = json!("2026-12-14T10:30:00+01:00");
+    let v: Value = app.post_plan(&body).await.json().await.unwrap();
+    assert_eq!(v["start_time"], "2026-12-14T09:30:00Z");
+    assert_eq!(v["decisions"][1]["start_time"], "2026-12-14T09:30:04Z");
+    assert_eq!(
+        v["trajectory"][0]["points"][2]["time"],
+        "2026-12-14T09:30:08Z"
+    );
+    let last = v["events"].as_array().unwrap().last().unwrap().clone();
+    let t = last["time_s"].as_f64().unwrap() as i64;
+    assert_eq!(
+        last["time"],
+        format!("2026-12-14T09:{:02}:{:02}Z", 30 + t / 60, t % 60)
+    );
+    let doc: Value = post_with(&app, "/plan?format=geojson", None, &body)
+        .await
+        .json()
+        .await
+        .unwrap();
+    let track = doc["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["properties"]["feature"] == "track")
+        .unwrap();
+    assert_eq!(track["properties"]["start_time"], "2026-12-14T09:30:00Z");
+    let times = track["properties"]["times"].as_array().unwrap();
+    assert_eq!(
+        times.len(),
+        track["geometry"]["coordinates"].as_array().unwrap().len()
+    );
+    assert_eq!(track["properties"]["end_time"], *times.last().unwrap());
+}
+
+/// The items a ground-station file of UAV `uav` must hold, from the JSON answer's
+/// waypoints (degrees, altitude, speeds): a speed change where the speed changes by
+/// more than 1 m/s, then each waypoint after the start.
+fn expected_items(route: &Value) -> Vec<Value> {
+    let alt = route["altitude_m"].as_f64().unwrap();
+    let mut items = Vec::new();
+    let mut speed: Option<f64> = None;
+    for w in route["waypoints"].as_array().unwrap().iter().skip(1) {
+        let v = w["speed_mps"].as_f64().unwrap();
+        if speed.is_none_or(|s| (s - v).abs() > 1.0) {
+            items.push(json!({"command": 178, "frame": 2, "params": [1.0, v, -1.0, 0.0]}));
+            speed = Some(v);
+        }
+        items.push(json!({
+            "command": 16, "frame": 3,
+            "lat": w["lat_deg"], "lon": w["lon_deg"], "alt": alt,
+            "params": [0.0, ACCEPTANCE_RADIUS_M, 0.0, null],
+        }));
+    }
+    items
+}
+
+#[tokio::test]
+async fn ground_station_files_load_in_pymavlink_and_mavsdk() {
+    let app = spawn_app().await;
+    let dir = std::env::temp_dir().join(format!("sead-ground-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for scenario in ["fighter-jammer", "fighter-decoy"] {
+        let mut body = nominal(scenario);
+        body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
+        body["altitude_m"] = json!([1500.0, 900.0]);
+        let plan: Value = app.post_plan(&body).await.json().await.unwrap();
+        for (uav, which) in [
+            (0usize, "0"),
+            (1, plan["waypoints"][1]["role"].as_str().unwrap()),
+        ] {
+            let route = &plan["waypoints"][uav];
+            let wpl = post_with(&app, &format!("/plan?format=wpl&uav={which}"), None, &body).await;
+            assert_eq!(wpl.status(), StatusCode::OK);
+            assert_eq!(content_type(&wpl), "text/plain; charset=utf-8");
+            let disposition = wpl.headers()["content-disposition"]
+                .to_str()
+                .unwrap()
+                .to_string();
+            let role = route["role"].as_str().unwrap();
+            assert!(
+                disposition.starts_with("attachment; filename=\"sead-")
+                    && disposition.ends_with(&format!("-uav{uav}-{role}.waypoints\"")),
+                "{disposition}"
+            );
+            let wpl_path = dir.join(format!("{scenario}-{uav}.waypoints"));
+            std::fs::write(&wpl_path, wpl.bytes().await.unwrap()).unwrap();
+            let qgc = post_with(
+                &app,
+                &format!("/plan?format=qgc&uav={which}&firmware=ardupilot"),
+                None,
+                &body,
+            )
+            .await;
+            assert_eq!(qgc.status(), StatusCode::OK);
+            let qgc_text = qgc.text().await.unwrap();
+            check_qgc_format(&serde_json::from_str(&qgc_text).unwrap(), route);
+            let qgc_path = dir.join(format!("{scenario}-{uav}.plan"));
+            std::fs::write(&qgc_path, &qgc_text).unwrap();
+            let w0 = &route["waypoints"][0];
+            let expected = json!({
+                "wpl": wpl_path, "qgc": qgc_path,
+                "home": [w0["lat_deg"], w0["lon_deg"]],
+                "items": expected_items(route),
+            });
+            let exp_path = dir.join(format!("{scenario}-{uav}.json"));
+            std::fs::write(&exp_path, expected.to_string()).unwrap();
+            let out = std::process::Command::new(python())
+                .arg(concat!(
+                    env!("CARGO_MANIFEST_DIR"),
+                    "/tests/tools/check_ground_files.py"
+                ))
+                .arg(&exp_path)
+                .output()
+                .expect("python with pymavlink and mavsdk (scripts/setup-python.sh)");
+            assert!(
+                out.status.success(),
+                "{scenario} uav {uav}: {}{}",
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The fields QGroundControl's documented plan format ("Plan File Format", QGC dev
+/// guide) requires, with their types.
+fn check_qgc_format(doc: &Value, route: &Value) {
+    assert_eq!(doc["fileType"], "Plan");
+    assert_eq!(doc["version"], 1);
+    assert!(doc["groundStation"].is_string());
+    let m = &doc["mission"];
+    assert_eq!(m["version"], 2);
+    assert_eq!(m["firmwareType"], 3, "ardupilot");
+    assert_eq!(m["vehicleType"], 1, "fixed wing");
+    assert!(m["cruiseSpeed"].as_f64().unwrap() > 0.0);
+    assert!(m["hoverSpeed"].is_number());
+    assert_eq!(m["globalPlanAltitudeMode"], 1);
+    let home = m["plannedHomePosition"].as_array().unwrap();
+    assert_eq!(home.len(), 3);
+    assert!(home.iter().all(Value::is_number));
+    let items = m["items"].as_array().unwrap();
+    assert!(!items.is_empty(), "at least one mission item");
+    for (k, it) in items.iter().enumerate() {
+        assert_eq!(it["type"], "SimpleItem");
+        assert_eq!(it["autoContinue"], true);
+        assert_eq!(it["doJumpId"], k as u64 + 1);
+        assert!(it["command"].is_u64() && it["frame"].is_u64());
+        let p = it["params"].as_array().unwrap();
+        assert_eq!(p.len(), 7);
+        assert!(p.iter().all(|v| v.is_number() || v.is_null()));
+        if it["command"] == 16 {
+            assert_eq!(it["frame"], 3);
+            assert_eq!(it["AltitudeMode"], 1);
+            assert_eq!(it["Altitude"], route["altitude_m"]);
+            assert!(it["AMSLAltAboveTerrain"].is_null());
+            assert!(p[3].is_null(), "yaw unset");
+        }
+    }
+    let n_wp = items.iter().filter(|i| i["command"] == 16).count();
+    assert_eq!(n_wp + 1, route["waypoints"].as_array().unwrap().len());
+    for key in ["geoFence", "rallyPoints"] {
+        assert_eq!(doc[key]["version"], 2);
+    }
+    assert_eq!(doc["geoFence"]["circles"], json!([]));
+    assert_eq!(doc["geoFence"]["polygons"], json!([]));
+    assert_eq!(doc["rallyPoints"]["points"], json!([]));
+}
+
+#[tokio::test]
+async fn ground_station_requests_are_checked() {
+    let app = spawn_app().await;
+    let mut body = nominal("fighter-jammer");
+    // No origin and units in km: nothing places the map on the Earth.
+    let v = problem(
+        post_with(&app, "/plan?format=qgc", None, &body).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    )
+    .await;
+    assert_eq!(error_fields(&v), ["origin"]);
+    body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
+    for (q, status, field) in [
+        (
+            "format=wpl&uav=2",
+            StatusCode::UNPROCESSABLE_ENTITY,
+            Some("uav"),
+        ),
+        (
+            "format=wpl&uav=decoy",
+            StatusCode::UNPROCESSABLE_ENTITY,
+            Some("uav"),
+        ),
+        ("format=json&uav=0", StatusCode::BAD_REQUEST, None),
+        ("format=wpl&firmware=px4", StatusCode::BAD_REQUEST, None),
+        ("format=qgc&firmware=inav", StatusCode::BAD_REQUEST, None),
+    ] {
+        let v = problem(
+            post_with(&app, &format!("/plan?{q}"), None, &body).await,
+            status,
+        )
+        .await;
+        if let Some(f) = field {
+            assert_eq!(error_fields(&v), [f], "{q}");
+        }
+    }
+    // The default UAV is 0; the default firmware PX4.
+    let doc: Value = post_with(&app, "/plan?format=qgc", None, &body)
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(doc["mission"]["firmwareType"], 12);
+}
+
+/// A vehicle that flies straight at the next waypoint and turns for the one after as
+/// soon as it is within the acceptance radius; its largest distance from the track.
+fn follower_deviation_m(track: &[[f64; 2]], route: &[[f64; 2]]) -> f64 {
+    let r_km = ACCEPTANCE_RADIUS_M / 1e3;
+    let mut pos = route[0];
+    let mut worst: f64 = 0.0;
+    let dist_to_track = |p: [f64; 2]| {
+        (0..track.len().saturating_sub(1))
+            .map(|k| segment_distance(p, track[k], track[k + 1]))
+            .fold(f64::INFINITY, f64::min)
+            .min(((p[0] - track[0][0]).powi(2) + (p[1] - track[0][1]).powi(2)).sqrt())
+    };
+    for target in &route[1..] {
+        loop {
+            let (dx, dy) = (target[0] - pos[0], target[1] - pos[1]);
+            let d = (dx * dx + dy * dy).sqrt();
+            if d <= r_km {
+                break;
+            }
+            // 10 m steps (the last one may end inside the radius).
+            let step = d.min(0.01);
+            pos = [pos[0] + dx / d * step, pos[1] + dy / d * step];
+            worst = worst.max(dist_to_track(pos));
+        }
+    }
+    worst * 1e3
+}
+
+#[test]
+fn flying_the_waypoints_reproduces_the_track_within_the_stated_distance() {
+    let mut worst_track: f64 = 0.0;
+    let mut worst_flight: f64 = 0.0;
+    for name in ["fighter-jammer", "fighter-decoy"] {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("models/{name}.onnx"));
+        let policy = OnnxPolicy::load(ort_env(), &path, 1).unwrap();
+        let sc = policy.scenario().clone();
+        let controllers: [&dyn Controller; 2] = [&policy, &Scripted];
+        for (set, controller) in eval_sets(&sc, 60, TRAINING_EVAL_SEED)
+            .iter()
+            .flat_map(|set| controllers.iter().map(move |c| (set, *c)))
+        {
+            for s in &set.situations {
+                let mission = Mission::new(sc.clone(), s.clone()).unwrap();
+                let plan = plan_mission(&mission, controller).unwrap();
+                for uav in 0..plan.tracks.len() {
+                    let track = &plan.tracks[uav];
+                    let route: Vec<[f64; 2]> =
+                        waypoints(&plan, uav).iter().map(|w| w.pos_km).collect();
+                    // Every track point within the tolerance of the legs.
+                    for p in track {
+                        let d = (0..route.len().saturating_sub(1))
+                            .map(|k| segment_distance(*p, route[k], route[k + 1]))
+                            .fold(f64::INFINITY, f64::min);
+                        if route.len() > 1 {
+                            assert!(d <= ROUTE_TOLERANCE_KM + 1e-9, "{name}: {d} km");
+                            worst_track = worst_track.max(d * 1e3);
+                        }
+                    }
+                    if route.len() > 1 {
+                        let dev = follower_deviation_m(track, &route);
+                        assert!(dev <= ROUTE_FIDELITY_M, "{name} uav {uav}: {dev} m");
+                        worst_flight = worst_flight.max(dev);
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("worst track-to-legs {worst_track:.1} m, worst flight-to-track {worst_flight:.1} m");
+}
