@@ -272,10 +272,12 @@ fn engine(c: &mut Criterion) {
 /// fighter-jammer situation: parsing the body, checking it into a mission, the plan id,
 /// building the answer and serialising it (whole, and with `omit`).
 fn request(c: &mut Criterion) {
-    use sead_planner::api::plan::{plan_id, AnswerPart, ModelRef, PlanRequest, PlanResponse};
+    use sead_planner::api::plan::{
+        plan_id, AnswerPart, ModelRef, Placement, PlanRequest, PlanResponse,
+    };
     use sead_planner::planner::search::{plan_with_search, SearchOptions};
     use sead_planner::planner::Cancel;
-    use sead_planner::sim::{Mission, Situation};
+    use sead_planner::sim::Mission;
     let lib = std::env::var_os("SEAD_ORT_LIB")
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| {
@@ -288,7 +290,8 @@ fn request(c: &mut Criterion) {
     let sc = policy.scenario().clone();
     let body = br#"{"scenario":"fighter-jammer","situation":{"uavs":[{"x_km":40,"y_km":40},{"x_km":30,"y_km":30}],"sams":[{"x_km":80,"y_km":80}]}}"#;
     let req: PlanRequest = serde_json::from_slice(body).unwrap();
-    let mission = Mission::new(sc.clone(), Situation::from(&req.situation)).unwrap();
+    let situation = req.situation.to_map(None, sc.map_size_km).unwrap().0;
+    let mission = Mission::new(sc.clone(), situation).unwrap();
     let searched = plan_with_search(
         &mission,
         &policy,
@@ -303,7 +306,13 @@ fn request(c: &mut Criterion) {
         b.iter(|| serde_json::from_slice::<PlanRequest>(black_box(body)).unwrap())
     });
     g.bench_function("mission/fighter-jammer", |b| {
-        b.iter(|| Mission::new(sc.clone(), Situation::from(black_box(&req.situation))).unwrap())
+        b.iter(|| {
+            let s = black_box(&req.situation)
+                .to_map(None, sc.map_size_km)
+                .unwrap()
+                .0;
+            Mission::new(sc.clone(), s).unwrap()
+        })
     });
     g.bench_function("plan_id/fighter-jammer", |b| {
         b.iter(|| plan_id(black_box(&req), policy.sha256()))
@@ -315,7 +324,7 @@ fn request(c: &mut Criterion) {
             model.clone(),
             true,
             &searched,
-            None,
+            &Placement::default(),
             omit,
         )
     };

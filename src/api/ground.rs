@@ -32,7 +32,18 @@ pub const MAV_TYPE_FIXED_WING: u8 = 1;
 pub const SPEED_TYPE_GROUNDSPEED: f64 = 1.0;
 
 /// The autopilot firmware a `.plan` is written for (`MAV_AUTOPILOT`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    Default,
+    PartialEq,
+    Eq,
+    Serialize,
+    Deserialize,
+    utoipa::ToSchema,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Firmware {
     /// PX4 (`MAV_AUTOPILOT_PX4`, 12).

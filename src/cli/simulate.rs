@@ -7,7 +7,9 @@ use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 
 use super::{scenario_by_name, LoadedPolicy, PolicyArg, SearchArgs};
-use crate::api::plan::{plan_id, Placement, PlanRequest, PlanResponse};
+use crate::api::ground::{Firmware, GroundMission};
+use crate::api::plan::{plan_id, AltitudeDto, Placement, PlanRequest, PlanResponse};
+use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::search::{plan_with_search, SearchMode};
 use crate::planner::{Cancel, Plan};
 use crate::render::{picture_title, plan_svg};
@@ -56,6 +58,28 @@ pub struct SimulateArgs {
     /// Also draw the plan as a PNG picture to this file (feature `png`).
     #[arg(long)]
     pub png: Option<PathBuf>,
+    /// Where the map's (0, 0) corner is on the Earth, `LAT,LON` degrees (WGS 84): the
+    /// JSON answer then carries latitude and longitude, and `--qgc`/`--wpl` need it.
+    #[arg(long, value_parser = parse_origin)]
+    pub origin: Option<GeoOrigin>,
+    /// The mission's start, RFC 3339 (e.g. `2026-12-14T09:30:00Z`): absolute times.
+    #[arg(long, value_parser = StartTime::parse)]
+    pub start_time: Option<StartTime>,
+    /// Altitude of the UAVs in the ground-station files, m above their starts: one
+    /// value for all, or one per UAV separated by commas (default 1000).
+    #[arg(long, value_delimiter = ',')]
+    pub altitude: Vec<f64>,
+    /// Autopilot firmware of the QGroundControl plans.
+    #[arg(long, value_enum, default_value = "px4")]
+    pub firmware: Firmware,
+    /// Write each UAV's QGroundControl `.plan` file into this folder (needs
+    /// `--origin`), named as `POST /plan?format=qgc` names it.
+    #[arg(long)]
+    pub qgc: Option<PathBuf>,
+    /// Write each UAV's MAVLink `QGC WPL 110` waypoint file into this folder (needs
+    /// `--origin`).
+    #[arg(long)]
+    pub wpl: Option<PathBuf>,
     /// ONNX Runtime shared library.
     #[arg(long, env = "SEAD_ORT_LIB")]
     pub ort_lib: Option<PathBuf>,
@@ -95,13 +119,31 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         &Cancel::new(),
     )?;
     draw(&args, &mission, &searched.plan, &policy)?;
+    // The request `POST /plan` would get for the same plan: its id is the plan's.
+    let mut request = PlanRequest::for_situation(&mission.scenario().name, mission.situation());
+    request.max_steps = args.max_steps;
+    request.search = args.search.request();
+    request.origin = args.origin.map(Into::into);
+    request.start_time = args.start_time.map(|t| t.at(0.0));
+    request.altitude_m = match args.altitude.as_slice() {
+        [] => None,
+        [h] => Some(AltitudeDto::All(*h)),
+        v => Some(AltitudeDto::PerUav(v.to_vec())),
+    };
+    let place = Placement {
+        origin: args.origin,
+        start: args.start_time,
+        altitudes_m: AltitudeDto::per_uav(
+            request.altitude_m.as_ref(),
+            mission.scenario().uavs.len(),
+        )
+        .map_err(|e| anyhow::anyhow!("--altitude: {e}"))?,
+    };
+    let model = policy.model_ref()?;
+    let id = plan_id(&request, &model.sha256);
+    ground_files(&args, &mission, &searched.plan, &place, &id)?;
     if args.json {
-        let mut request = PlanRequest::for_situation(&mission.scenario().name, mission.situation());
-        request.max_steps = args.max_steps;
-        request.search = args.search.request();
-        let model = policy.model_ref()?;
-        let id = plan_id(&request, &model.sha256);
-        let answer = PlanResponse::new(id, &mission, model, true, &searched, &Placement::default());
+        let answer = PlanResponse::new(id, &mission, model, true, &searched, &place);
         println!("{}", serde_json::to_string_pretty(&answer)?);
     } else {
         print_summary(&mission, &searched.plan, &policy.label());
@@ -137,6 +179,52 @@ fn situation(args: &SimulateArgs, scenario: &crate::sim::Scenario) -> Result<Sit
         }
         (None, None) => Situation::nominal(scenario),
     })
+}
+
+fn parse_origin(s: &str) -> Result<GeoOrigin, String> {
+    let (lat, lon) = s
+        .split_once(',')
+        .ok_or_else(|| format!("give LAT,LON in degrees (got {s:?})"))?;
+    let num = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|e| format!("{v:?} is not a number: {e}"))
+    };
+    GeoOrigin::new(num(lat)?, num(lon)?).map_err(|e| e.to_string())
+}
+
+/// Writes each UAV's ground-station files into the folders asked for.
+fn ground_files(
+    args: &SimulateArgs,
+    mission: &Mission,
+    plan: &Plan,
+    place: &Placement,
+    plan_id: &str,
+) -> Result<()> {
+    if args.qgc.is_none() && args.wpl.is_none() {
+        return Ok(());
+    }
+    let Some(origin) = place.origin else {
+        bail!("--qgc and --wpl need --origin LAT,LON to place the map on the Earth");
+    };
+    for uav in 0..mission.scenario().uavs.len() {
+        let m = GroundMission::new(mission, plan, origin, place, uav);
+        if let Some(dir) = &args.qgc {
+            let path = dir.join(m.file_name(plan_id, "plan"));
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            let text = serde_json::to_string_pretty(&m.to_qgc(args.firmware))?;
+            std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
+            eprintln!("wrote {}", path.display());
+        }
+        if let Some(dir) = &args.wpl {
+            let path = dir.join(m.file_name(plan_id, "waypoints"));
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            std::fs::write(&path, m.to_wpl())
+                .with_context(|| format!("writing {}", path.display()))?;
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    Ok(())
 }
 
 /// Writes the pictures asked for, titled as the service titles `POST /plan/render`.

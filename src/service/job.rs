@@ -125,6 +125,7 @@ impl PlanJob {
         let mut canonical = req.clone();
         canonical.situation = SituationDto::from(mission.situation());
         canonical.origin = origin.map(Into::into);
+        canonical.start_time = start.map(|t| t.at(0.0));
         let plan_id = plan_id(&canonical, policy.sha256());
         tracing::Span::current().record("plan_id", plan_id.as_str());
         Ok(PlanJob {

@@ -237,6 +237,7 @@ mod tests {
         }
         let geo = PlanQuery {
             format: Some(PlanFormat::Geojson),
+            ..PlanQuery::default()
         };
         assert_eq!(
             plan_form(&geo, &with("application/json;q=0")).ok(),

@@ -5,11 +5,13 @@
 //   3. Plan draws a track per unit and an outcome; the slider moves the units;
 //   4. search "best" with uncertain positions shows what the search did and the
 //      estimated success probability;
-//   5. a unit dropped inside the SAM's range gets the server's error message;
-//   6. screenshots go to docs/screenshots/.
+//   5. a UAV's QGroundControl and MAVLink files download under the server's names,
+//      with the chosen firmware and altitude; a bad start time is named;
+//   6. a unit dropped inside the SAM's range gets the server's error message;
+//   7. screenshots go to docs/screenshots/.
 import { chromium } from "playwright-core";
 import assert from "node:assert/strict";
-import { mkdirSync } from "node:fs";
+import { mkdirSync, readFileSync } from "node:fs";
 
 const base = process.env.BASE_URL;
 assert.ok(base, "BASE_URL is not set");
@@ -133,6 +135,34 @@ try {
     // The playback markers sit on the starts at t = 0: move them off for the drag below.
     const slider = page.locator("#slider");
     await slider.fill(await slider.getAttribute("max"));
+  });
+
+  await step("a UAV's ground-station files download with the server's names", async () => {
+    await page.click("details:has(#start-time) summary");
+    await page.fill("#start-time", "2026-12-14T09:30:00Z");
+    await page.fill("#altitude", "1200");
+    await page.selectOption("#firmware", "ardupilot");
+    await page.selectOption("#ground-uav", "jammer");
+    const [qgc] = await Promise.all([page.waitForEvent("download"), page.click("#download-qgc")]);
+    assert.match(qgc.suggestedFilename(), /^sead-[0-9a-f]+-uav1-jammer\.plan$/);
+    const plan = JSON.parse(readFileSync(await qgc.path(), "utf8"));
+    assert.equal(plan.fileType, "Plan");
+    assert.equal(plan.mission.firmwareType, 3);
+    assert.equal(plan.mission.vehicleType, 1);
+    const wps = plan.mission.items.filter((i) => i.command === 16);
+    assert.ok(wps.length > 0 && wps.every((i) => i.frame === 3 && i.params[6] === 1200), JSON.stringify(wps[0]));
+    const [wpl] = await Promise.all([page.waitForEvent("download"), page.click("#download-wpl")]);
+    assert.match(wpl.suggestedFilename(), /-uav1-jammer\.waypoints$/);
+    const lines = readFileSync(await wpl.path(), "utf8").trim().split("\n");
+    assert.equal(lines[0], "QGC WPL 110");
+    assert.equal(lines.length, plan.mission.items.length + 2, "header, home and the same items");
+    // A bad start time is named by the server.
+    await page.fill("#start-time", "tomorrow");
+    await page.click("#download-qgc");
+    await page.waitForSelector("#error:not([hidden])", { timeout: 10000 });
+    assert.match(await page.textContent("#error"), /start_time/);
+    await page.fill("#start-time", "");
+    await page.click("details:has(#start-time) summary");
   });
 
   await step("a unit dropped inside the SAM's range shows the server's error", async () => {

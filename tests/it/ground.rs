@@ -501,3 +501,81 @@ fn flying_the_waypoints_reproduces_the_track_within_the_stated_distance() {
     }
     eprintln!("worst track-to-legs {worst_track:.1} m, worst flight-to-track {worst_flight:.1} m");
 }
+
+#[tokio::test]
+async fn simulate_writes_the_files_the_service_serves() {
+    let app = spawn_app().await;
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sead-planner"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("SEAD_ORT_LIB", crate::helpers::ort_lib())
+        .args([
+            "simulate",
+            "--scenario",
+            "fighter-decoy",
+            "--json",
+            "--origin",
+            "54.3,10.1",
+            "--start-time",
+            "2026-12-14T09:30:00Z",
+            "--altitude",
+            "1500,900",
+            "--firmware",
+            "ardupilot",
+            "--qgc",
+        ])
+        .arg(dir.path())
+        .arg("--wpl")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut body = nominal("fighter-decoy");
+    body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
+    body["start_time"] = json!("2026-12-14T09:30:00Z");
+    body["altitude_m"] = json!([1500.0, 900.0]);
+    let served: Value = app.post_plan(&body).await.json().await.unwrap();
+    let cli: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(cli, served, "the JSON answer, with degrees and times");
+    for (uav, role) in [(0, "fighter"), (1, "decoy")] {
+        for (format, ext, query) in [
+            ("qgc", "plan", "&firmware=ardupilot"),
+            ("wpl", "waypoints", ""),
+        ] {
+            let r = post_with(
+                &app,
+                &format!("/plan?format={format}&uav={uav}{query}"),
+                None,
+                &body,
+            )
+            .await;
+            let name = r.headers()["content-disposition"]
+                .to_str()
+                .unwrap()
+                .to_string();
+            let served = r.bytes().await.unwrap();
+            let file = format!("uav{uav}-{role}.{ext}");
+            assert!(name.ends_with(&format!("{file}\"")), "{name}");
+            let written = std::fs::read_dir(dir.path())
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .find(|p| p.to_string_lossy().ends_with(&file))
+                .expect("the CLI wrote it");
+            assert!(name.contains(&*written.file_name().unwrap().to_string_lossy()));
+            let cli = std::fs::read(&written).unwrap();
+            if format == "qgc" {
+                let (a, b): (Value, Value) = (
+                    serde_json::from_slice(&cli).unwrap(),
+                    serde_json::from_slice(&served).unwrap(),
+                );
+                assert_eq!(a, b, "{file}");
+            } else {
+                assert_eq!(cli, served.to_vec(), "{file}");
+            }
+        }
+    }
+}

@@ -1,5 +1,6 @@
 // The planning page: set up a situation by dragging units on the map, ask the service
-// for a plan (POST /plan), play it back, download it as JSON or GeoJSON. Plain DOM and
+// for a plan (POST /plan), play it back, download it as JSON, GeoJSON or a UAV's
+// ground-station file (QGroundControl .plan, MAVLink .waypoints). Plain DOM and
 // SVG, no libraries: the binary serves this file itself and the page must work offline.
 "use strict";
 
@@ -252,6 +253,7 @@ function drawPlayback() {
   $("play").disabled = !has;
   $("download-json").disabled = !has;
   $("download-geojson").disabled = !has;
+  for (const id of ["download-qgc", "download-wpl", "ground-uav"]) $(id).disabled = !has;
   slider.max = has ? S.plan.steps : 0;
   slider.value = S.step;
   const dt = has ? S.plan.dt_s : S.sc.dt_s;
@@ -452,9 +454,42 @@ function download(name, data, type) {
   setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
 
+// The plan's request placed on the Earth and the clock: the origin, the start time
+// and the altitude from the form (the server checks them and names what is wrong).
+function geoBody() {
+  const body = { ...S.planBody, origin: { lat_deg: Number($("lat").value), lon_deg: Number($("lon").value) } };
+  const start = $("start-time").value.trim();
+  if (start) body.start_time = start;
+  body.altitude_m = Number($("altitude").value);
+  return body;
+}
+
+// One UAV's ground-station file (format "qgc" or "wpl"), saved under the name the
+// server gives it.
+async function downloadGround(format) {
+  showError("");
+  const uav = $("ground-uav").value;
+  let url = `/plan?format=${format}&uav=${encodeURIComponent(uav)}`;
+  if (format === "qgc") url += `&firmware=${$("firmware").value}`;
+  try {
+    const r = await fetch(url, { method: "POST", headers: headers(true), body: JSON.stringify(geoBody()) });
+    if (!r.ok) {
+      let parsed = null;
+      try { parsed = await r.json(); } catch (_) { parsed = null; }
+      throw new Error(problemText(r.status, parsed));
+    }
+    const name = /filename="([^"]+)"/.exec(r.headers.get("content-disposition") || "");
+    const ext = format === "qgc" ? "plan" : "waypoints";
+    download(name ? name[1] : `plan-${S.plan.plan_id}-uav${uav}.${ext}`, await r.text(),
+      r.headers.get("content-type") || "text/plain");
+  } catch (err) {
+    showError(err.message);
+  }
+}
+
 async function downloadGeoJson() {
   showError("");
-  const body = { ...S.planBody, origin: { lat_deg: Number($("lat").value), lon_deg: Number($("lon").value) } };
+  const body = geoBody();
   try {
     const geo = await call("/plan?format=geojson", body);
     download(`plan-${S.plan.plan_id}.geojson`, JSON.stringify(geo, null, 2), "application/geo+json");
@@ -465,6 +500,12 @@ async function downloadGeoJson() {
 
 function selectScenario(name) {
   S.sc = S.scenarios.find((s) => s.name === name);
+  $("ground-uav").replaceChildren(...S.sc.uavs.map((u, i) => {
+    const o = document.createElement("option");
+    o.value = u.role;
+    o.textContent = `${i}: ${u.role}`;
+    return o;
+  }));
   S.sit = {
     uavs: S.sc.uavs.map((u) => [u.nominal_start.x_km, u.nominal_start.y_km]),
     sams: S.sc.sams.map((s) => [s.nominal_pos.x_km, s.nominal_pos.y_km]),
@@ -508,6 +549,8 @@ window.addEventListener("DOMContentLoaded", () => {
   $("download-json").addEventListener("click", () =>
     download(`plan-${S.plan.plan_id}.json`, JSON.stringify(S.plan, null, 2), "application/json"));
   $("download-geojson").addEventListener("click", downloadGeoJson);
+  $("download-qgc").addEventListener("click", () => downloadGround("qgc"));
+  $("download-wpl").addEventListener("click", () => downloadGround("wpl"));
   $("token").addEventListener("change", loadScenarios);
   loadScenarios();
 });
