@@ -164,8 +164,16 @@ fn cases() -> Vec<Case> {
             with(|v| v["situation"]["uavs"][0]["z_km"] = json!(1)),
         ),
         (
-            "a position in lat/lon",
-            with(|v| v["situation"]["uavs"][0] = json!({"lat_deg": 54.0, "lon_deg": 10.0})),
+            "a position mixing km and degrees",
+            with(|v| v["situation"]["uavs"][0] = json!({"x_km": 40.0, "lat_deg": 54.0})),
+        ),
+        (
+            "a position with only a latitude",
+            with(|v| v["situation"]["sams"][0] = json!({"lat_deg": 54.0})),
+        ),
+        (
+            "a position as an array",
+            with(|v| v["situation"]["uavs"][0] = json!([40, 40])),
         ),
         (
             "an unknown top-level field",
@@ -422,13 +430,12 @@ fn cases() -> Vec<Case> {
     ] {
         c.push(post(name, body, 400, "malformed-json"));
     }
-    // serde reads a struct from a sequence too ([x, y] is a position); a third element
-    // is reported by the parser as trailing characters, hence 400.
+    // A position is an object with either pair; an array is the wrong shape.
     c.push(json_case(
         "a position is a triple",
         with(|v| v["situation"]["uavs"][0] = json!([40, 40, 1])),
-        400,
-        "malformed-json",
+        422,
+        "invalid-request",
     ));
     // Deep nesting is refused by the first value of the wrong type, not a stack overflow.
     c.push(post(
