@@ -200,11 +200,9 @@ impl GroundMission {
                         Some(it.lon_deg),
                         Some(it.alt_m),
                     ],
-                    altitude: positioned.then_some(QgcAltitude {
-                        altitude: it.alt_m,
-                        altitude_mode: 1,
-                        amsl_alt_above_terrain: None,
-                    }),
+                    altitude: positioned.then_some(it.alt_m),
+                    altitude_mode: positioned.then_some(1),
+                    amsl_alt_above_terrain: positioned.then_some(None),
                 }
             })
             .collect();
@@ -247,7 +245,7 @@ impl GroundMission {
 
 /// A QGroundControl plan file (version 1), as QGroundControl's documentation
 /// describes it ("Plan File Format").
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct QgcPlan {
     /// Always `Plan`.
     #[serde(rename = "fileType")]
@@ -268,7 +266,7 @@ pub struct QgcPlan {
 }
 
 /// The `mission` object of a `.plan`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct QgcMission {
     /// Mission object version: 2.
     pub version: u32,
@@ -290,13 +288,14 @@ pub struct QgcMission {
     /// Home `[lat, lon, altitude AMSL]`: the UAV's start (AMSL unknown to the
     /// planner: 0).
     #[serde(rename = "plannedHomePosition")]
+    #[schema(value_type = Vec<f64>, min_items = 3, max_items = 3)]
     pub planned_home_position: [f64; 3],
     /// The items.
     pub items: Vec<QgcItem>,
 }
 
 /// A `SimpleItem`: one MAVLink mission item.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct QgcItem {
     /// Always `SimpleItem`.
     #[serde(rename = "type")]
@@ -312,28 +311,25 @@ pub struct QgcItem {
     /// `MAV_FRAME`.
     pub frame: u8,
     /// Params 1–7 (5–7: latitude, longitude, altitude); `null` is unset.
+    #[schema(value_type = Vec<Option<f64>>, min_items = 7, max_items = 7)]
     pub params: [Option<f64>; 7],
-    /// For positioned items, how QGroundControl shows their altitude.
-    #[serde(flatten)]
-    pub altitude: Option<QgcAltitude>,
-}
-
-/// The altitude fields QGroundControl writes on a positioned item.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct QgcAltitude {
-    /// The altitude, m.
-    #[serde(rename = "Altitude")]
-    pub altitude: f64,
-    /// 1: relative to home.
-    #[serde(rename = "AltitudeMode")]
-    pub altitude_mode: u8,
-    /// Not terrain-following: `null`.
-    #[serde(rename = "AMSLAltAboveTerrain")]
-    pub amsl_alt_above_terrain: Option<f64>,
+    /// For positioned items: the altitude, m (how QGroundControl shows it).
+    #[serde(rename = "Altitude", skip_serializing_if = "Option::is_none")]
+    pub altitude: Option<f64>,
+    /// For positioned items: 1, relative to home.
+    #[serde(rename = "AltitudeMode", skip_serializing_if = "Option::is_none")]
+    pub altitude_mode: Option<u8>,
+    /// For positioned items: `null`, not terrain-following (absent on the others).
+    #[serde(
+        rename = "AMSLAltAboveTerrain",
+        skip_serializing_if = "Option::is_none"
+    )]
+    #[schema(value_type = Option<f64>)]
+    pub amsl_alt_above_terrain: Option<Option<f64>>,
 }
 
 /// An empty geofence.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct QgcGeoFence {
     /// No circles.
     pub circles: Vec<serde_json::Value>,
@@ -344,7 +340,7 @@ pub struct QgcGeoFence {
 }
 
 /// No rally points.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct QgcRallyPoints {
     /// None.
     pub points: Vec<serde_json::Value>,
