@@ -54,7 +54,8 @@ enum PlanErrors {
 /// `format=qgc` one UAV's QGroundControl plan file (both `application/json`).
 #[derive(serde::Serialize, utoipa::ToSchema)]
 #[serde(untagged)]
-#[allow(dead_code)] // Only the OpenAPI document reads it.
+// Only the OpenAPI document reads it, so its variants' sizes do not matter.
+#[allow(dead_code, clippy::large_enum_variant)]
 enum JsonAnswer {
     /// The plan.
     Plan(PlanResponse),
