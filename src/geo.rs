@@ -138,12 +138,25 @@ pub fn check_lat_lon(lat_deg: f64, lon_deg: f64) -> FieldErrors {
 pub struct StartTime(time::OffsetDateTime);
 
 impl StartTime {
-    /// Parses an RFC 3339 date-time (`2026-12-14T09:30:00Z`, `…+01:00`).
+    /// Latest start year accepted: every mission time after it still has a four-digit
+    /// year in UTC, as RFC 3339 needs (the longest mission lasts days, not a year).
+    pub const LAST_YEAR: i32 = 9998;
+
+    /// Parses an RFC 3339 date-time (`2026-12-14T09:30:00Z`, `…+01:00`), held in UTC,
+    /// between the years 0001 and [`StartTime::LAST_YEAR`].
     pub fn parse(s: &str) -> Result<StartTime, String> {
-        time::OffsetDateTime::parse(s, &time::format_description::well_known::Rfc3339)
-            .map(StartTime)
+        let t = time::OffsetDateTime::parse(s, &time::format_description::well_known::Rfc3339)
             .map_err(|e| {
                 format!("must be an RFC 3339 date-time such as 2026-12-14T09:30:00Z ({e})")
+            })?;
+        t.checked_to_offset(time::UtcOffset::UTC)
+            .filter(|u| (1..=Self::LAST_YEAR).contains(&u.year()))
+            .map(StartTime)
+            .ok_or_else(|| {
+                format!(
+                    "must be between the years 0001 and {} in UTC (got {s})",
+                    Self::LAST_YEAR
+                )
             })
     }
 
@@ -151,10 +164,14 @@ impl StartTime {
     /// millisecond at most.
     pub fn at(&self, t_s: f64) -> String {
         let ms = (t_s * 1e3).round() as i64;
-        (self.0 + time::Duration::milliseconds(ms))
-            .to_offset(time::UtcOffset::UTC)
-            .format(&time::format_description::well_known::Rfc3339)
-            .unwrap_or_default()
+        self.0
+            .checked_add(time::Duration::milliseconds(ms))
+            .and_then(|t| {
+                t.format(&time::format_description::well_known::Rfc3339)
+                    .ok()
+            })
+            // Unreachable within the accepted years: a mission is at most days long.
+            .unwrap_or_else(|| format!("{ms} ms after the start"))
     }
 }
 
@@ -235,6 +252,11 @@ mod tests {
         assert_eq!(t.at(0.5), "2026-12-14T09:30:00.5Z");
         assert!(StartTime::parse("14/12/2026").is_err());
         assert!(StartTime::parse("2026-12-14").is_err());
+        // Beyond the years RFC 3339 can write once the mission runs, or before year 1.
+        assert!(StartTime::parse("9999-12-31T23:59:59Z").is_err());
+        assert!(StartTime::parse("0000-01-01T00:00:00+01:00").is_err());
+        let late = StartTime::parse("9998-12-31T23:58:00+14:00").unwrap();
+        assert_eq!(late.at(4000.0), "9998-12-31T11:04:40Z");
     }
 
     #[test]

@@ -357,7 +357,7 @@ pub fn uav_index(mission: &Mission, which: Option<&str>) -> Result<usize, String
             Ok(i)
         } else {
             Err(format!(
-                "UAV index {i} is out of range (this scenario has {})",
+                "`uav`: index {i} is out of range (this scenario has {} UAVs)",
                 uavs.len()
             ))
         };
@@ -368,6 +368,12 @@ pub fn uav_index(mission: &Mission, which: Option<&str>) -> Result<usize, String
             let roles: Vec<String> = (0..uavs.len())
                 .map(|i| format!("{i} or {}", uavs[i].role.as_str()))
                 .collect();
-            format!("no UAV {w:?} in this scenario: give {}", roles.join(", "))
+            // A bad value is echoed, but not at any length.
+            let shown: String = w.chars().take(40).collect();
+            let more = if shown.len() < w.len() { "…" } else { "" };
+            format!(
+                "`uav`: no UAV {shown:?}{more} in this scenario: give {}",
+                roles.join(", ")
+            )
         })
 }

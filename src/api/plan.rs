@@ -202,13 +202,34 @@ impl From<&Situation> for SituationDto {
 
 /// The altitude each UAV flies at in ground-station files and waypoints, m above
 /// its start (the simulator is 2-D): one number for every UAV, or one per UAV.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 #[serde(untagged)]
 pub enum AltitudeDto {
     /// The same for every UAV.
     All(f64),
     /// One per UAV, in the scenario's order.
     PerUav(Vec<f64>),
+}
+
+impl<'de> Deserialize<'de> for AltitudeDto {
+    /// A number or an array of numbers, with an error that says so (an untagged enum
+    /// would name itself instead).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        match serde_json::Value::deserialize(d)? {
+            serde_json::Value::Number(n) => n.as_f64().map(AltitudeDto::All),
+            serde_json::Value::Array(v) => v
+                .iter()
+                .map(serde_json::Value::as_f64)
+                .collect::<Option<Vec<f64>>>()
+                .map(AltitudeDto::PerUav),
+            _ => None,
+        }
+        .ok_or_else(|| {
+            serde::de::Error::custom(
+                "altitude_m must be a number of metres, or an array of them, one per UAV",
+            )
+        })
+    }
 }
 
 /// Default altitude of every UAV, m above its start.
@@ -233,14 +254,22 @@ impl AltitudeDto {
                 v.clone()
             }
         };
-        if let Some(h) = v
-            .iter()
-            .find(|h| !(h.is_finite() && **h > 0.0 && **h <= MAX_ALTITUDE_M))
-        {
-            errors.push(
-                "altitude_m",
-                format!("must be above 0 and at most {MAX_ALTITUDE_M} m (got {h})"),
-            );
+        let per_uav = matches!(a, Some(AltitudeDto::PerUav(_)));
+        for (i, h) in v.iter().enumerate() {
+            if !(h.is_finite() && *h > 0.0 && *h <= MAX_ALTITUDE_M) {
+                let field = if per_uav {
+                    format!("altitude_m[{i}]")
+                } else {
+                    "altitude_m".to_string()
+                };
+                errors.push(
+                    field,
+                    format!("must be above 0 and at most {MAX_ALTITUDE_M} m (got {h})"),
+                );
+                if !per_uav {
+                    break;
+                }
+            }
         }
         errors.or_ok(v)
     }

@@ -106,7 +106,10 @@ impl PlanJob {
                     .ok()
             }
             Err(e) => {
-                errors.extend(e.under("situation"));
+                // The default origin's failure belongs to `origin`, the rest to the units.
+                let (o, units): (Vec<_>, Vec<_>) = e.into_iter().partition(|f| f.field == "origin");
+                errors.extend(FieldErrors::from_iter(o));
+                errors.extend(FieldErrors::from_iter(units).under("situation"));
                 None
             }
         };

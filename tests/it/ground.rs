@@ -203,6 +203,31 @@ async fn bad_degrees_are_named_in_the_unit_the_client_used() {
         msg.contains("54.2°") && msg.contains("outside the map"),
         "{msg}"
     );
+    // Times beyond what RFC 3339 writes once the mission runs; a bad altitude of one
+    // UAV, by its index.
+    body["situation"]["uavs"][1] = json!({"lat_deg": 54.65, "lon_deg": 10.6});
+    for t in ["9999-12-31T23:59:59Z", "0000-01-01T00:00:00+01:00"] {
+        body["start_time"] = json!(t);
+        body["altitude_m"] = json!([1000.0, -5.0]);
+        let v = problem(app.post_plan(&body).await, StatusCode::UNPROCESSABLE_ENTITY).await;
+        assert_eq!(error_fields(&v), ["start_time", "altitude_m[1]"], "{t}");
+    }
+    body["start_time"] = json!("2026-12-14T09:30:00Z");
+    body["altitude_m"] = json!(800.0);
+    // Units near a pole with no origin: the default cannot be placed; `origin` is named.
+    let mut polar = body.clone();
+    polar.as_object_mut().unwrap().remove("origin");
+    for side in ["uavs", "sams"] {
+        for p in polar["situation"][side].as_array_mut().unwrap() {
+            p["lat_deg"] = json!(89.5);
+        }
+    }
+    let v = problem(
+        app.post_plan(&polar).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    )
+    .await;
+    assert_eq!(error_fields(&v), ["origin"]);
     // A mix of km and degrees in one unit.
     body["situation"]["uavs"][1] = json!({"lat_deg": 54.6, "x_km": 3.0});
     let v = problem(app.post_plan(&body).await, StatusCode::UNPROCESSABLE_ENTITY).await;
@@ -399,16 +424,8 @@ async fn ground_station_requests_are_checked() {
     assert_eq!(error_fields(&v), ["origin"]);
     body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
     for (q, status, field) in [
-        (
-            "format=wpl&uav=2",
-            StatusCode::UNPROCESSABLE_ENTITY,
-            Some("uav"),
-        ),
-        (
-            "format=wpl&uav=decoy",
-            StatusCode::UNPROCESSABLE_ENTITY,
-            Some("uav"),
-        ),
+        ("format=wpl&uav=2", StatusCode::BAD_REQUEST, None::<&str>),
+        ("format=wpl&uav=decoy", StatusCode::BAD_REQUEST, None),
         ("format=json&uav=0", StatusCode::BAD_REQUEST, None),
         ("format=wpl&firmware=px4", StatusCode::BAD_REQUEST, None),
         ("format=qgc&firmware=inav", StatusCode::BAD_REQUEST, None),

@@ -9,7 +9,6 @@ use axum::Json;
 use crate::api::ground::{uav_index, GroundMission};
 use crate::api::plan::{ModelRef, PlanRequest, PlanResponse, RobustnessDto};
 use crate::api::PlanGeoJson;
-use crate::fields::FieldErrors;
 use crate::planner::search::Searched;
 use crate::render::{picture_title, plan_svg, PlannedBy};
 use crate::service::error::{ApiError, Problem};
@@ -175,11 +174,8 @@ pub async fn post_plan(
                 .into_response())
         }
         (AnswerForm::Qgc | AnswerForm::Wpl, Some(origin)) => {
-            let i = uav_index(&job.mission, uav.flatten().as_deref()).map_err(|m| {
-                let mut e = FieldErrors::new();
-                e.push("uav", m);
-                ApiError::from(e)
-            })?;
+            let i =
+                uav_index(&job.mission, uav.flatten().as_deref()).map_err(ApiError::BadQuery)?;
             let m = GroundMission::new(&job.mission, &searched.plan, origin, &job.place, i);
             let (body, ext) = if form == AnswerForm::Qgc {
                 let plan = m.to_qgc(query.firmware.unwrap_or_default());
