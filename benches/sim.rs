@@ -16,6 +16,23 @@ use sead_planner::policy::{init_runtime, OnnxPolicy};
 use sead_planner::rng::Rng;
 use sead_planner::sim::{Env, Mission, Scenario, VecEnv};
 
+/// The ONNX Runtime environment: `SEAD_ORT_LIB`, else the fetch script's location.
+fn ort_env() -> &'static ort::environment::Environment {
+    let lib = std::env::var_os("SEAD_ORT_LIB")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(".cache/onnxruntime/libonnxruntime.so")
+        });
+    init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh")
+}
+
+/// A shipped model, `models/<name>.onnx`.
+fn shipped(env: &'static ort::environment::Environment, name: &str) -> OnnxPolicy {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("models/{name}.onnx"));
+    OnnxPolicy::load(env, &path, 1).unwrap()
+}
+
 fn env_steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("env");
     for sc in [Scenario::fighter_jammer(), Scenario::fighter_decoy()] {
@@ -55,13 +72,7 @@ fn inference(c: &mut Criterion) {
         &mut Rng::seed_from_u64(3),
     );
     let bytes = to_onnx(&net, &PolicyMeta::for_scenario(&sc, "bench", "fixture"));
-    let lib = std::env::var_os("SEAD_ORT_LIB")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join(".cache/onnxruntime/libonnxruntime.so")
-        });
-    let env = init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh");
+    let env = ort_env();
     let policy = OnnxPolicy::from_bytes(env, &bytes, "bench", 1).unwrap();
     let mut rng = Rng::seed_from_u64(9);
     let mut g = c.benchmark_group("inference");
@@ -83,18 +94,10 @@ fn inference(c: &mut Criterion) {
 fn plans(c: &mut Criterion) {
     use sead_planner::planner::{plan, Scripted};
     use sead_planner::sim::Situation;
-    let lib = std::env::var_os("SEAD_ORT_LIB")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join(".cache/onnxruntime/libonnxruntime.so")
-        });
-    let env = init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh");
+    let env = ort_env();
     let mut g = c.benchmark_group("plan");
     for name in ["fighter-jammer", "fighter-decoy"] {
-        let path =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("models/{name}.onnx"));
-        let policy = OnnxPolicy::load(env, &path, 1).unwrap();
+        let policy = shipped(env, name);
         let sc = policy.scenario().clone();
         let situation = Situation::nominal(&sc);
         let steps = plan(&sc, &situation, &policy).unwrap().steps;
@@ -137,15 +140,8 @@ fn search(c: &mut Criterion) {
     use sead_planner::planner::search::{plan_with_search, SearchOptions};
     use sead_planner::planner::{plan_mission, Cancel};
     use sead_planner::sim::{Mission, Situation};
-    let lib = std::env::var_os("SEAD_ORT_LIB")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join(".cache/onnxruntime/libonnxruntime.so")
-        });
-    let env = init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh");
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/fighter-jammer.onnx");
-    let policy = OnnxPolicy::load(env, &path, 1).unwrap();
+    let env = ort_env();
+    let policy = shipped(env, "fighter-jammer");
     let sc = policy.scenario().clone();
     let mission = Mission::new(sc.clone(), Situation::nominal(&sc)).unwrap();
     let cancel = Cancel::new();
@@ -215,15 +211,8 @@ fn engine(c: &mut Criterion) {
     use sead_planner::service::engine::{Engine, EngineConfig};
     use sead_planner::sim::{Mission, Situation};
     use std::sync::Arc;
-    let lib = std::env::var_os("SEAD_ORT_LIB")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join(".cache/onnxruntime/libonnxruntime.so")
-        });
-    let env = init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh");
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/fighter-jammer.onnx");
-    let policy = Arc::new(OnnxPolicy::load(env, &path, 1).unwrap());
+    let env = ort_env();
+    let policy = Arc::new(shipped(env, "fighter-jammer"));
     let sc = policy.scenario().clone();
     let mission = Mission::new(sc.clone(), Situation::nominal(&sc)).unwrap();
     let engine = Engine::start(
@@ -278,15 +267,8 @@ fn request(c: &mut Criterion) {
     use sead_planner::planner::search::{plan_with_search, SearchOptions};
     use sead_planner::planner::Cancel;
     use sead_planner::sim::Mission;
-    let lib = std::env::var_os("SEAD_ORT_LIB")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join(".cache/onnxruntime/libonnxruntime.so")
-        });
-    let env = init_runtime(&lib).expect("run scripts/fetch-onnxruntime.sh");
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/fighter-jammer.onnx");
-    let policy = OnnxPolicy::load(env, &path, 1).unwrap();
+    let env = ort_env();
+    let policy = shipped(env, "fighter-jammer");
     let sc = policy.scenario().clone();
     let body = br#"{"scenario":"fighter-jammer","situation":{"uavs":[{"x_km":40,"y_km":40},{"x_km":30,"y_km":30}],"sams":[{"x_km":80,"y_km":80}]}}"#;
     let req: PlanRequest = serde_json::from_slice(body).unwrap();
