@@ -264,8 +264,9 @@ pub enum LoadedPolicy {
     Scripted,
     /// A checked ONNX model.
     Onnx(Box<OnnxPolicy>),
-    /// A trainer's network, with the file it came from.
-    Net(Box<ActorCritic>, PathBuf),
+    /// A trainer's network, with the file it came from and, when its run's
+    /// configuration says, the scenario it was trained on (layout and action frame).
+    Net(Box<ActorCritic>, PathBuf, Option<Box<Scenario>>),
 }
 
 impl LoadedPolicy {
@@ -275,7 +276,8 @@ impl LoadedPolicy {
             PolicyArg::Scripted => LoadedPolicy::Scripted,
             PolicyArg::Onnx(path) => LoadedPolicy::Onnx(Box::new(load_onnx(path, ort_lib, 1)?)),
             PolicyArg::TrainerJson(path) => {
-                LoadedPolicy::Net(Box::new(load_rust_net(path)?), path.clone())
+                let (net, sc) = load_rust_net(path)?;
+                LoadedPolicy::Net(Box::new(net), path.clone(), sc.map(Box::new))
             }
         })
     }
@@ -285,7 +287,7 @@ impl LoadedPolicy {
         match self {
             LoadedPolicy::Scripted => &Scripted,
             LoadedPolicy::Onnx(p) => p.as_ref(),
-            LoadedPolicy::Net(n, _) => n.as_ref(),
+            LoadedPolicy::Net(n, ..) => n.as_ref(),
         }
     }
 
@@ -294,16 +296,18 @@ impl LoadedPolicy {
         match self {
             LoadedPolicy::Scripted => None,
             LoadedPolicy::Onnx(p) => p.meta().log_std.clone(),
-            LoadedPolicy::Net(n, _) => Some(n.log_std.clone()),
+            LoadedPolicy::Net(n, ..) => Some(n.log_std.clone()),
         }
     }
 
-    /// The scenario an ONNX model plays (with its observation layout); `None` for the
-    /// others, which fly any scenario's default layout.
+    /// The scenario an ONNX model plays, or a trainer's network was trained on (with
+    /// its observation layout and action frame); `None` for the others, which fly any
+    /// scenario's default layout.
     pub fn scenario(&self) -> Option<&Scenario> {
         match self {
             LoadedPolicy::Onnx(p) => Some(p.scenario()),
-            _ => None,
+            LoadedPolicy::Net(_, _, sc) => sc.as_deref(),
+            LoadedPolicy::Scripted => None,
         }
     }
 
@@ -322,7 +326,7 @@ impl LoadedPolicy {
         match self {
             LoadedPolicy::Scripted => PlannedBy::Other("scripted tactic".into()),
             LoadedPolicy::Onnx(p) => PlannedBy::Model(p.meta().model_name.clone()),
-            LoadedPolicy::Net(_, path) => {
+            LoadedPolicy::Net(_, path, _) => {
                 PlannedBy::Other(format!("Rust network ({})", path.display()))
             }
         }
@@ -333,7 +337,7 @@ impl LoadedPolicy {
         match self {
             LoadedPolicy::Scripted => "scripted".into(),
             LoadedPolicy::Onnx(p) => format!("{} ({})", p.meta().model_name, p.meta().algorithm),
-            LoadedPolicy::Net(_, path) => format!("Rust network ({})", path.display()),
+            LoadedPolicy::Net(_, path, _) => format!("Rust network ({})", path.display()),
         }
     }
 
@@ -348,7 +352,7 @@ impl LoadedPolicy {
                 sha256: String::new(),
                 algorithm: "scripted".into(),
             },
-            LoadedPolicy::Net(_, path) => ModelRef {
+            LoadedPolicy::Net(_, path, _) => ModelRef {
                 name: path.display().to_string(),
                 version: "-".into(),
                 sha256: format!("{:x}", Sha256::digest(std::fs::read(path)?)),
@@ -365,15 +369,29 @@ pub fn load_onnx(path: &Path, ort_lib: Option<PathBuf>, pool: usize) -> Result<O
     Ok(OnnxPolicy::load(env, path, pool)?)
 }
 
-/// A trainer's `policy.json` (the network) or `checkpoint.json` (a whole run state).
-fn load_rust_net(path: &Path) -> Result<ActorCritic> {
+/// A trainer's `policy.json` (the network) or `checkpoint.json` (a whole run state),
+/// with the scenario of the run's configuration (`config.toml` beside a `policy.json`)
+/// when there is one.
+fn load_rust_net(path: &Path) -> Result<(ActorCritic, Option<Scenario>)> {
     let text = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
     if let Ok(net) = serde_json::from_slice::<ActorCritic>(&text) {
-        return Ok(net);
+        #[cfg(feature = "train")]
+        {
+            let cfg_path = path.with_file_name("config.toml");
+            if cfg_path.is_file() {
+                let cfg: crate::train::TrainConfig =
+                    toml::from_str(&std::fs::read_to_string(&cfg_path)?)
+                        .with_context(|| format!("parsing {}", cfg_path.display()))?;
+                let sc = crate::train::run::base_scenario(&cfg)?;
+                return Ok((net, Some(sc)));
+            }
+        }
+        return Ok((net, None));
     }
     #[cfg(feature = "train")]
     if let Ok(state) = serde_json::from_slice::<crate::train::TrainerState>(&text) {
-        return Ok(state.export_net());
+        let sc = crate::train::run::base_scenario(&state.cfg)?;
+        return Ok((state.final_net(), Some(sc)));
     }
     bail!(
         "{} is neither a policy.json nor a checkpoint.json",

@@ -108,6 +108,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     policy.expect_scenario(&scenario.name)?;
     if let Some(sc) = policy.scenario() {
         scenario.observation = sc.observation;
+        scenario.action_frame = sc.action_frame;
     }
     let mission = Mission::new(scenario, situation).map_err(|e| anyhow::anyhow!("{e}"))?;
     let opts = args.search.options(SearchMode::Auto);

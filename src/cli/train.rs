@@ -73,7 +73,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         );
         return Ok(());
     }
-    let net = state.export_net();
+    let net = state.final_net();
     std::fs::write(args.out.join("policy.json"), serde_json::to_vec(&net)?)?;
     eprintln!(
         "trained {} steps in {:.1} s this session ({:.1} s in all)",

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{ObsLayout, Scenario};
+use crate::sim::{ActionFrame, ObsLayout, Scenario};
 
 /// Version of this contract, stored under [`keys::CONTRACT`].
 pub const CONTRACT_VERSION: &str = "sead-policy/1";
@@ -55,20 +55,23 @@ pub mod keys {
     pub const LOG_STD: &str = "sead.log_std";
 }
 
-/// The action layout string of a scenario, e.g.
-/// `v1:fighter.heading,fighter.speed,jammer.heading,jammer.speed`.
+/// The action layout string of a scenario: its action frame's version tag, then the
+/// outputs, e.g. `v1:fighter.heading,fighter.speed,jammer.heading,jammer.speed` (the
+/// absolute frame) or `v2:fighter.heading_to_sam,fighter.speed,…` (headings relative to
+/// the bearing to the nearest live SAM; see [`crate::sim::action`]).
 pub fn action_layout(scenario: &Scenario) -> String {
+    let frame = scenario.action_frame;
     let parts: Vec<String> = scenario
         .uavs
         .iter()
         .flat_map(|u| {
             [
-                format!("{}.heading", u.role.as_str()),
+                format!("{}.{}", u.role.as_str(), frame.heading_name()),
                 format!("{}.speed", u.role.as_str()),
             ]
         })
         .collect();
-    format!("v1:{}", parts.join(","))
+    format!("{}:{}", frame.layout_version(), parts.join(","))
 }
 
 /// Why a model does not meet the contract. Every variant names the mismatch.
@@ -92,7 +95,7 @@ pub enum ContractError {
     UnknownContract(String),
     /// The observation layout (or its version) is unknown.
     #[error(
-        "observation layout `{name}` version {version} is unknown (known: paper v1, markov v1)"
+        "observation layout `{name}` version {version} is unknown (known: paper v1, markov v1, ego v1)"
     )]
     UnknownLayout {
         /// Layout name.
@@ -117,6 +120,12 @@ pub enum ContractError {
         /// Scenario name.
         scenario: String,
     },
+    /// The action layout's version tag is not one this build knows.
+    #[error(
+        "action layout `{0}` has an unknown version (known: v1, headings in the map's frame; \
+         v2, headings relative to the bearing to the nearest live SAM)"
+    )]
+    UnknownActionLayout(String),
     /// The action layout differs from the scenario's.
     #[error("action layout `{found}` does not match scenario `{scenario}` (`{expected}`)")]
     ActionLayout {
@@ -306,6 +315,8 @@ impl PolicyMeta {
         let mut sc = Scenario::by_name(&self.scenario)
             .ok_or_else(|| ContractError::UnknownScenario(self.scenario.clone()))?;
         sc.observation = self.obs_layout;
+        sc.action_frame = ActionFrame::of_layout(&self.action_layout)
+            .ok_or_else(|| ContractError::UnknownActionLayout(self.action_layout.clone()))?;
         let mismatch = |what, found, expected| ContractError::DimMismatch {
             what,
             found,

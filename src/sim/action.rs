@@ -1,10 +1,136 @@
 //! The one mapping from policy outputs in [-1, 1] to flight commands, used by training
 //! and serving alike, and its inverse for scripted tactics.
+//!
+//! Two action frames, recorded in a model's action layout:
+//! * `absolute` (layout `v1`) — the paper's: the heading output is the compass of the
+//!   map, φ = π·a.
+//! * `sam_relative` (layout `v2`) — the heading output is relative to the bearing from
+//!   the UAV to its nearest live SAM, φ = β + π·a: a = 0 flies straight at the SAM
+//!   from wherever the UAV is, so experience from one bearing carries over to every
+//!   other (the fix for `wide` starts of issue 12).
 
 use std::f64::consts::PI;
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
+
+use super::engine::State;
+use super::scenario::Scenario;
+
+/// What the heading output is measured from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionFrame {
+    /// The map's own frame (the paper's; action layout `v1`).
+    #[default]
+    Absolute,
+    /// Relative to the bearing to the UAV's nearest live SAM (action layout `v2`).
+    SamRelative,
+}
+
+impl ActionFrame {
+    /// Every frame.
+    pub const ALL: [ActionFrame; 2] = [ActionFrame::Absolute, ActionFrame::SamRelative];
+
+    /// The frame's name in configurations.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ActionFrame::Absolute => "absolute",
+            ActionFrame::SamRelative => "sam_relative",
+        }
+    }
+
+    /// The version tag that starts an action layout in this frame.
+    pub fn layout_version(self) -> &'static str {
+        match self {
+            ActionFrame::Absolute => "v1",
+            ActionFrame::SamRelative => "v2",
+        }
+    }
+
+    /// The name of a UAV's heading output in the action layout.
+    pub fn heading_name(self) -> &'static str {
+        match self {
+            ActionFrame::Absolute => "heading",
+            ActionFrame::SamRelative => "heading_to_sam",
+        }
+    }
+
+    /// The frame of an action layout string, from its version tag (`None` if unknown).
+    pub fn of_layout(layout: &str) -> Option<ActionFrame> {
+        let tag = layout.split(':').next()?;
+        ActionFrame::ALL
+            .into_iter()
+            .find(|f| f.layout_version() == tag)
+    }
+
+    /// The heading, rad, that a heading output of 0 means for UAV `uav` in `state`:
+    /// 0 (east) in the absolute frame, the bearing to its nearest live SAM in the
+    /// relative one (0 once no SAM lives).
+    pub fn reference_rad(self, state: &State, uav: usize) -> f64 {
+        match self {
+            ActionFrame::Absolute => 0.0,
+            ActionFrame::SamRelative => {
+                let p = state.uavs[uav].pos;
+                state
+                    .nearest_live_sam(p)
+                    .map(|(j, _)| {
+                        let d = state.sams[j].pos - p;
+                        d.y.atan2(d.x)
+                    })
+                    .unwrap_or(0.0)
+            }
+        }
+    }
+}
+
+/// The command of UAV `uav` for the action pair `(a_heading, a_speed)` in `state`,
+/// in the scenario's action frame: the one place training and serving turn outputs
+/// into commands.
+pub fn command_for(
+    scenario: &Scenario,
+    state: &State,
+    uav: usize,
+    a_heading: f32,
+    a_speed: f32,
+) -> Command {
+    let spec = &scenario.uavs[uav];
+    let mut c = map_action(
+        a_heading,
+        a_speed,
+        spec.max_speed_mps,
+        scenario.min_speed_frac,
+    );
+    if scenario.action_frame != ActionFrame::Absolute {
+        let h = c.heading_rad + scenario.action_frame.reference_rad(state, uav);
+        c.heading_rad = wrap_pi(h);
+    }
+    c
+}
+
+/// The action pair that makes UAV `uav` fly `heading_rad` at `speed_mps` in `state`,
+/// in the scenario's action frame (the inverse of [`command_for`]).
+pub fn action_for(
+    scenario: &Scenario,
+    state: &State,
+    uav: usize,
+    heading_rad: f64,
+    speed_mps: f64,
+) -> [f32; 2] {
+    let spec = &scenario.uavs[uav];
+    let h = heading_rad - scenario.action_frame.reference_rad(state, uav);
+    command_to_action(h, speed_mps, spec.max_speed_mps, scenario.min_speed_frac)
+}
+
+/// An angle folded into (−π, π].
+pub fn wrap_pi(h: f64) -> f64 {
+    let w = (h + PI).rem_euclid(2.0 * PI) - PI;
+    if w <= -PI {
+        PI
+    } else {
+        w
+    }
+}
 
 /// A flight command for one UAV for one step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -12,7 +12,7 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::action::{map_action, Command};
+use super::action::{command_for, Command};
 use super::events::{Event, EventKind, Failure, Outcome};
 use super::randomise::sample_situation;
 use super::reward::{potential, step_reward};
@@ -332,16 +332,18 @@ fn event(kind: EventKind) -> Event {
 /// y' = v sin φ over dt; one that leaves the map takes no further part.
 fn move_uavs(sc: &Scenario, st: &mut State, action: &[f32], events: &mut Vec<Event>) {
     let l = sc.map_size_km;
-    for (i, (u, spec)) in st.uavs.iter_mut().zip(&sc.uavs).enumerate() {
-        if !u.alive {
+    // Commands first, from the state before anyone moves (a relative frame's bearing).
+    let cmds: Vec<Option<Command>> = (0..st.uavs.len())
+        .map(|i| {
+            st.uavs[i]
+                .alive
+                .then(|| command_for(sc, st, i, action[2 * i], action[2 * i + 1]))
+        })
+        .collect();
+    for (i, (u, cmd)) in st.uavs.iter_mut().zip(cmds).enumerate() {
+        let Some(cmd) = cmd else {
             continue;
-        }
-        let cmd = map_action(
-            action[2 * i],
-            action[2 * i + 1],
-            spec.max_speed_mps,
-            sc.min_speed_frac,
-        );
+        };
         u.pos += cmd.direction() * (cmd.speed_mps * sc.dt_s / 1000.0);
         u.last_command = cmd;
         if u.pos.x < 0.0 || u.pos.x > l || u.pos.y < 0.0 || u.pos.y > l {

@@ -27,7 +27,7 @@ pub mod situation;
 pub mod tactic;
 pub mod vec_env;
 
-pub use action::{map_action, Command};
+pub use action::{map_action, ActionFrame, Command};
 pub use engine::{Env, EnvError, Info, State, StepResult};
 pub use events::{Event, EventKind, Failure, FailureReason, Outcome, OutcomeStatus};
 pub use observation::ObsLayout;

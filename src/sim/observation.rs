@@ -7,8 +7,18 @@
 //! * `markov` v1 — everything the next step depends on, mostly SAM-relative. Per UAV:
 //!   x/L, y/L, then per SAM (dx/L, dy/L, d/L), alive, range/L. Per SAM: x/L, y/L,
 //!   alive, jammed, cooldown/reengage_steps, current range/L, range/L, jammed range/L.
+//! * `ego` v1 — the same facts without a compass: nothing in it changes when the whole
+//!   situation is rotated about a SAM (up to the map's edges, which it sees), so that a
+//!   `wide` start looks like a `local` one. Per UAV, about its nearest live SAM: d/L,
+//!   alive, range/L, then the distance to the map's edge along four rays (toward the
+//!   SAM, away from it, to its left and to its right)/L, then for every other UAV the
+//!   cosine and sine of the angle, at the SAM, from this UAV's bearing to the other's.
+//!   Per SAM: alive, jammed, cooldown/reengage_steps, current range/L, range/L, jammed
+//!   range/L. Meant for the `sam_relative` action frame ([`super::action`]).
 
 use serde::{Deserialize, Serialize};
+
+use nalgebra::Vector2;
 
 use super::engine::State;
 use super::scenario::Scenario;
@@ -21,6 +31,8 @@ pub enum ObsLayout {
     Paper,
     /// The Markov, SAM-relative layout used by the shipped models.
     Markov,
+    /// The rotation-free layout about each UAV's nearest live SAM.
+    Ego,
 }
 
 impl ObsLayout {
@@ -29,6 +41,7 @@ impl ObsLayout {
         match self {
             ObsLayout::Paper => "paper",
             ObsLayout::Markov => "markov",
+            ObsLayout::Ego => "ego",
         }
     }
 
@@ -42,6 +55,7 @@ impl ObsLayout {
         let layout = match name {
             "paper" => ObsLayout::Paper,
             "markov" => ObsLayout::Markov,
+            "ego" => ObsLayout::Ego,
             _ => return None,
         };
         (layout.version() == version).then_some(layout)
@@ -53,6 +67,7 @@ impl ObsLayout {
         match self {
             ObsLayout::Paper => 2 * (nu + ns),
             ObsLayout::Markov => nu * (2 + 3 * ns + 2) + ns * 8,
+            ObsLayout::Ego => nu * (3 + 4 + 2 * (nu - 1)) + ns * 6,
         }
     }
 
@@ -85,18 +100,30 @@ impl ObsLayout {
                     names.push(format!("{u}_range"));
                 }
                 for j in 0..scenario.sams.len() {
+                    sam_names(&mut names, j, true);
+                }
+            }
+            ObsLayout::Ego => {
+                for i in 0..scenario.uavs.len() {
+                    let u = uav(i);
                     for f in [
-                        "x",
-                        "y",
+                        "dist_sam",
                         "alive",
-                        "jammed",
-                        "cooldown",
-                        "current_range",
                         "range",
-                        "jammed_range",
+                        "edge_ahead",
+                        "edge_behind",
+                        "edge_left",
+                        "edge_right",
                     ] {
-                        names.push(format!("sam{j}_{f}"));
+                        names.push(format!("{u}_{f}"));
                     }
+                    for k in (0..scenario.uavs.len()).filter(|&k| k != i) {
+                        names.push(format!("{u}_cos_to_{}", uav(k)));
+                        names.push(format!("{u}_sin_to_{}", uav(k)));
+                    }
+                }
+                for j in 0..scenario.sams.len() {
+                    sam_names(&mut names, j, false);
                 }
             }
         }
@@ -136,18 +163,107 @@ impl ObsLayout {
                     put(if u.alive { 1.0 } else { 0.0 });
                     put(spec.range_km / l);
                 }
-                let re = scenario.reengage_steps.max(1) as f64;
-                for (s, spec) in state.sams.iter().zip(&scenario.sams) {
-                    put(s.pos.x / l);
-                    put(s.pos.y / l);
-                    put(if s.alive { 1.0 } else { 0.0 });
-                    put(if s.jammed { 1.0 } else { 0.0 });
-                    put(s.cooldown as f64 / re);
-                    put(s.current_range(spec) / l);
+                sam_features(scenario, state, true, &mut put);
+            }
+            ObsLayout::Ego => {
+                // Each UAV's reference: its nearest live SAM (the first SAM once none
+                // lives), and the unit vector toward it.
+                let refs: Vec<(Vector2<f64>, Vector2<f64>, f64)> = state
+                    .uavs
+                    .iter()
+                    .map(|u| {
+                        let (j, d) = state.nearest_live_sam(u.pos).unwrap_or((0, 0.0));
+                        let sam = state.sams[j].pos;
+                        let to = sam - u.pos;
+                        let dir = if d > 1e-9 {
+                            to / d
+                        } else {
+                            Vector2::new(1.0, 0.0)
+                        };
+                        (sam, dir, d)
+                    })
+                    .collect();
+                for (i, (u, spec)) in state.uavs.iter().zip(&scenario.uavs).enumerate() {
+                    let (sam, dir, d) = refs[i];
+                    put(d / l);
+                    put(if u.alive { 1.0 } else { 0.0 });
                     put(spec.range_km / l);
-                    put(spec.jammed_range_km / l);
+                    let left = Vector2::new(-dir.y, dir.x);
+                    for ray in [dir, -dir, left, -left] {
+                        put(edge_distance(u.pos, ray, l) / l);
+                    }
+                    // The angle at the SAM from this UAV's bearing to the other's.
+                    let own = u.pos - sam;
+                    for (k, other) in state.uavs.iter().enumerate() {
+                        if k == i {
+                            continue;
+                        }
+                        let o = other.pos - sam;
+                        let angle = own.perp(&o).atan2(own.dot(&o));
+                        put(angle.cos());
+                        put(angle.sin());
+                    }
                 }
+                sam_features(scenario, state, false, &mut put);
             }
         }
     }
+}
+
+/// The names of SAM `j`'s features, with or without its position.
+fn sam_names(names: &mut Vec<String>, j: usize, with_position: bool) {
+    let position = ["x", "y"];
+    let rest = [
+        "alive",
+        "jammed",
+        "cooldown",
+        "current_range",
+        "range",
+        "jammed_range",
+    ];
+    let fields = if with_position {
+        &position[..]
+    } else {
+        &[][..]
+    };
+    for f in fields.iter().chain(&rest) {
+        names.push(format!("sam{j}_{f}"));
+    }
+}
+
+/// Every SAM's features, in [`sam_names`]'s order.
+fn sam_features(
+    scenario: &Scenario,
+    state: &State,
+    with_position: bool,
+    put: &mut impl FnMut(f64),
+) {
+    let l = scenario.map_size_km;
+    let re = scenario.reengage_steps.max(1) as f64;
+    for (s, spec) in state.sams.iter().zip(&scenario.sams) {
+        if with_position {
+            put(s.pos.x / l);
+            put(s.pos.y / l);
+        }
+        put(if s.alive { 1.0 } else { 0.0 });
+        put(if s.jammed { 1.0 } else { 0.0 });
+        put(s.cooldown as f64 / re);
+        put(s.current_range(spec) / l);
+        put(spec.range_km / l);
+        put(spec.jammed_range_km / l);
+    }
+}
+
+/// How far from `p` along the unit vector `dir` the square map [0, l]² ends, km (0 for
+/// a point on or past an edge it faces).
+fn edge_distance(p: Vector2<f64>, dir: Vector2<f64>, l: f64) -> f64 {
+    let mut t = f64::INFINITY;
+    for (x, dx) in [(p.x, dir.x), (p.y, dir.y)] {
+        if dx > 1e-12 {
+            t = t.min((l - x) / dx);
+        } else if dx < -1e-12 {
+            t = t.min(-x / dx);
+        }
+    }
+    t.max(0.0).min(2.0 * l)
 }

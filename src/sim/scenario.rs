@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::action::ActionFrame;
 use super::observation::ObsLayout;
 use super::reward::RewardKind;
 
@@ -105,6 +106,10 @@ pub struct Scenario {
     pub reward: RewardKind,
     /// Observation layout.
     pub observation: ObsLayout,
+    /// What the heading output is measured from (a model records it in its action
+    /// layout; the paper's absolute frame unless a model says otherwise).
+    #[serde(default)]
+    pub action_frame: ActionFrame,
     /// Start randomisation used by `reset`.
     pub randomisation: Randomisation,
 }
@@ -130,6 +135,7 @@ impl Scenario {
             sams,
             reward: RewardKind::Shaped,
             observation: ObsLayout::Markov,
+            action_frame: ActionFrame::Absolute,
             randomisation: Randomisation::Local { radius_km: 10.0 },
         }
     }

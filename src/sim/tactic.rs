@@ -14,7 +14,7 @@
 //! to a floor 1.5 km outside the SAM's range, where the unit turns away; every command
 //! is a function of the observed state, so the tactic can be cloned.
 
-use super::action::command_to_action;
+use super::action::action_for;
 use super::engine::State;
 use super::scenario::{Scenario, UavRole};
 
@@ -88,7 +88,7 @@ pub fn scripted_action(sc: &Scenario, st: &State) -> Vec<f32> {
             (toward, 0.0)
         };
         let speed_mps = (dist_km / step_km).min(1.0) * spec.max_speed_mps;
-        let a = command_to_action(heading, speed_mps, spec.max_speed_mps, sc.min_speed_frac);
+        let a = action_for(sc, st, i, heading, speed_mps);
         action[2 * i] = a[0];
         action[2 * i + 1] = a[1];
     }

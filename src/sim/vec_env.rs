@@ -1,10 +1,61 @@
 //! A vectorised environment: many independent episodes stepped together, with
 //! Gymnasium's auto-reset, for the trainers and for batched evaluation.
 
-use super::engine::{Env, EnvError};
+use serde::{Deserialize, Serialize};
+
+use super::engine::{Env, EnvError, State};
 use super::events::Outcome;
-use super::scenario::Scenario;
+use super::scenario::{Scenario, UavRole};
 use crate::rng::Rng;
+
+/// Rules a trainer may add to its environments' episodes; none changes the engine, and
+/// planning never uses them. Off by default: the paper's episodes.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainingRules {
+    /// A failure pays exactly −1. Under the `shaped` reward the failing step also pays
+    /// the shaping difference, and a shot-down fighter leaves the potential (its
+    /// distance term vanishes, and a dead fighter counts as staged): about −0.86.
+    pub exact_failure: bool,
+    /// End an episode, as a failure paying −1, once the mission can no longer be won
+    /// (see [`unwinnable`]) instead of flying on to the step cap.
+    pub stop_unwinnable: bool,
+}
+
+/// Whether no sequence of actions can still win from `state`: some live SAM is ready
+/// to fire, no expendable UAV is left to draw its shot, and every live fighter's attack
+/// range is no longer than the shortest range that SAM can be brought down to (its
+/// jammed range while a jammer lives). A fighter entering its attack range would then enter
+/// the SAM's range in the same step, and the SAM fires first (rule 3 before rule 4).
+/// Checked at the end of a step: a SAM whose reload has just ended is ready.
+pub fn unwinnable(scenario: &Scenario, state: &State) -> bool {
+    let live = |role: UavRole| {
+        state
+            .uavs
+            .iter()
+            .zip(&scenario.uavs)
+            .any(|(u, s)| u.alive && s.role == role)
+    };
+    if live(UavRole::Decoy) {
+        return false;
+    }
+    let jammer = live(UavRole::Jammer);
+    state.sams.iter().zip(&scenario.sams).any(|(s, spec)| {
+        let reach = if jammer {
+            spec.jammed_range_km
+        } else {
+            spec.range_km
+        };
+        s.alive
+            && s.cooldown == 0
+            && state
+                .uavs
+                .iter()
+                .zip(&scenario.uavs)
+                .filter(|(u, us)| u.alive && us.role == UavRole::Fighter)
+                .all(|(_, us)| us.range_km <= reach)
+    })
+}
 
 /// The end of one episode inside a [`VecEnv`].
 #[derive(Clone, Debug, PartialEq)]
@@ -15,8 +66,11 @@ pub struct EpisodeEnd {
     pub ret: f64,
     /// Steps taken.
     pub length: u32,
-    /// How it ended.
+    /// How it ended (an episode cut short by [`TrainingRules::stop_unwinnable`] is
+    /// recorded as `truncated`, with `cut_short` set).
     pub outcome: Outcome,
+    /// Cut short as unwinnable.
+    pub cut_short: bool,
 }
 
 /// The result of stepping every environment once.
@@ -44,6 +98,8 @@ pub struct VecEnv {
     returns: Vec<f64>,
     obs_dim: usize,
     act_dim: usize,
+    #[serde(default)]
+    rules: TrainingRules,
 }
 
 impl VecEnv {
@@ -73,7 +129,14 @@ impl VecEnv {
             envs,
             obs_dim,
             act_dim,
+            rules: TrainingRules::default(),
         })
+    }
+
+    /// The same environments under training `rules`.
+    pub fn with_rules(mut self, rules: TrainingRules) -> VecEnv {
+        self.rules = rules;
+        self
     }
 
     /// Number of environments.
@@ -131,7 +194,20 @@ impl VecEnv {
             ended: Vec::new(),
         };
         for (i, env) in self.envs.iter_mut().enumerate() {
-            let r = env.step(&actions[i * self.act_dim..(i + 1) * self.act_dim])?;
+            let mut r = env.step(&actions[i * self.act_dim..(i + 1) * self.act_dim])?;
+            let mut cut_short = false;
+            if self.rules.exact_failure && matches!(r.info.outcome, Some(Outcome::Failure { .. })) {
+                r.reward = -1.0;
+            }
+            if self.rules.stop_unwinnable
+                && r.info.outcome.is_none()
+                && unwinnable(env.scenario(), env.state())
+            {
+                cut_short = true;
+                r.reward = -1.0;
+                r.terminated = true;
+                r.info.outcome = Some(Outcome::Truncated);
+            }
             self.returns[i] += r.reward;
             out.rewards.push(r.reward as f32);
             out.terminated.push(r.terminated);
@@ -142,6 +218,7 @@ impl VecEnv {
                     ret: self.returns[i],
                     length: r.info.step,
                     outcome,
+                    cut_short,
                 });
                 self.returns[i] = 0.0;
                 if r.truncated {

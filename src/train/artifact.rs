@@ -22,6 +22,20 @@ pub struct ModelFiles {
     pub card: PathBuf,
 }
 
+/// The algorithm a model records: the trainer's (`ppo`, `a2c`, `trpo`), with `+bc`
+/// after a behaviour-cloning warm start from the scripted tactic and `+exit` with
+/// search-guided training (so a model that learned without the tactic never says `bc`).
+pub fn algorithm_name(cfg: &TrainConfig) -> String {
+    let mut name = cfg.algorithm.as_str().to_string();
+    if cfg.bc_steps > 0 {
+        name += "+bc";
+    }
+    if cfg.exit.every > 0 {
+        name += "+exit";
+    }
+    name
+}
+
 /// The metadata embedded in the exported model of `state`: the scenario's contract,
 /// `name`, the algorithm (`"<alg>+bc"` when the run had a behaviour-cloning warm
 /// start), the run's seed and environment steps, the held-out `report` if any, the
@@ -32,13 +46,9 @@ pub fn model_meta(
     report: Option<&EvalReport>,
 ) -> Result<PolicyMeta> {
     let cfg = &state.cfg;
-    let net = state.export_net();
+    let net = state.final_net();
     let sc = base_scenario(cfg)?;
-    let algorithm = if cfg.bc_steps > 0 {
-        format!("{}+bc", cfg.algorithm.as_str())
-    } else {
-        cfg.algorithm.as_str().to_string()
-    };
+    let algorithm = algorithm_name(cfg);
     let mut meta = PolicyMeta::for_scenario(&sc, name, &algorithm);
     meta.train_seed = cfg.seed;
     meta.train_steps = state.global_step;
@@ -49,7 +59,7 @@ pub fn model_meta(
 }
 
 /// Writes the trained model of `state` as `name`: the exported network (current
-/// normalisation frozen in, see [`TrainerState::export_net`]) as ONNX at `path` with
+/// normalisation frozen in; the best on the in-training evaluation with `keep_best`, see [`TrainerState::final_net`]) as ONNX at `path` with
 /// [`model_meta`], the run configuration as TOML at `path.with_extension("toml")`, and
 /// the [`model_card`] at `path.with_extension("md")`. Creates `path`'s parent
 /// directory; overwrites existing files. `report` is the held-out evaluation to record
@@ -61,7 +71,7 @@ pub fn write_model(
     report: Option<&EvalReport>,
 ) -> Result<ModelFiles> {
     let cfg = &state.cfg;
-    let net = state.export_net();
+    let net = state.final_net();
     let meta = model_meta(name, state, report)?;
     let files = ModelFiles {
         onnx: path.to_path_buf(),
@@ -92,7 +102,7 @@ pub fn model_card(
     s += &format!(
         "- scenario: `{}`\n- algorithm: `{}`\n",
         cfg.scenario,
-        cfg.algorithm.as_str()
+        algorithm_name(cfg)
     );
     if cfg.bc_steps > 0 {
         s += &format!(
@@ -106,6 +116,25 @@ pub fn model_card(
             );
         }
     }
+    if cfg.exit.every > 0 {
+        s += &format!(
+            "- search-guided (beyond the paper, no scripted tactic): every {} rounds, {} starts; where the policy fails, the plan-time search ({} candidates × {} iterations) labels its plan, {} supervised minibatches per round",
+            cfg.exit.every, cfg.exit.starts, cfg.exit.candidates, cfg.exit.iterations, cfg.exit.minibatches
+        );
+        if let Some(e) = &state.exit {
+            s += &format!(
+                "; over the run {} starts drawn, {} searched, {} solved",
+                e.drawn, e.searched, e.solved
+            );
+        }
+        s += "\n";
+    }
+    if let Some(b) = state.best.as_ref().filter(|_| cfg.keep_best) {
+        s += &format!(
+            "- checkpoint: the best on the in-training evaluation set ({} + {} situations of the trainer's seed), after round {} of {}\n",
+            cfg.eval_episodes, cfg.eval_episodes, b.round, state.round
+        );
+    }
     s += &format!(
         "- seed: {}\n- environment steps: {}\n",
         cfg.seed, state.global_step
@@ -115,11 +144,12 @@ pub fn model_card(
         state.wall_time_s
     );
     s += &format!(
-        "- network: hidden {:?}, shared trunk {}, observation `{}` v{}, reward `{:?}`\n",
+        "- network: hidden {:?}, shared trunk {}, observation `{}` v{}, action frame `{}`, reward `{:?}`\n",
         cfg.hidden,
         cfg.tricks.shared_trunk,
         cfg.observation.name(),
         cfg.observation.version(),
+        cfg.action_frame.as_str(),
         cfg.reward
     );
     s += &format!("- file: `{}`\n\n", path.display());

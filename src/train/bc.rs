@@ -86,6 +86,25 @@ fn label_rollout(
     (r, returns)
 }
 
+/// One sample's imitation loss of the policy mean `mu` on the label `target`, divided
+/// by the minibatch size `m`, with its gradient written into `dmu`: periodic on headings
+/// (the even components), (1 − cos πΔ)/π², and squared on speeds, Δ²/2.
+pub fn imitation_loss(mu: &[f32], target: &[f32], m: usize, dmu: &mut [f32]) -> f64 {
+    let pi = std::f32::consts::PI;
+    let mut loss = 0.0;
+    for k in 0..mu.len() {
+        let delta = mu[k] - target[k];
+        if k.is_multiple_of(2) {
+            loss += ((1.0 - (pi * delta).cos()) / (pi * pi)) as f64 / m as f64;
+            dmu[k] = (pi * delta).sin() / pi / m as f32;
+        } else {
+            loss += (0.5 * delta * delta) as f64 / m as f64;
+            dmu[k] = delta / m as f32;
+        }
+    }
+    loss
+}
+
 /// Value targets in the network's (possibly normalised) value scale.
 fn value_targets(st: &TrainerState, returns: &[f32]) -> Vec<f32> {
     if st.cfg.tricks.value_norm {
@@ -102,7 +121,6 @@ fn fit(st: &mut TrainerState, data: &Dataset, epochs: usize, adam: &mut Adam, st
     let cfg = st.cfg.clone();
     let (d, a_dim) = (st.net.obs_dim, st.net.act_dim);
     let mut idx: Vec<usize> = (0..data.len(d)).collect();
-    let pi = std::f32::consts::PI;
     for epoch in 0..epochs {
         st.rng.shuffle(&mut idx);
         let (mut pl, mut vl, mut batches) = (0.0, 0.0, 0.0);
@@ -116,17 +134,13 @@ fn fit(st: &mut TrainerState, data: &Dataset, epochs: usize, adam: &mut Adam, st
             let mut dmu = vec![0.0f32; m * a_dim];
             let mut dv = vec![0.0f32; m];
             for (b, &i) in chunk.iter().enumerate() {
-                for k in 0..a_dim {
-                    let delta = tape.mu[b * a_dim + k] - data.actions[i * a_dim + k];
-                    // Even components are headings (periodic), odd ones speeds.
-                    if k % 2 == 0 {
-                        pl += ((1.0 - (pi * delta).cos()) / (pi * pi)) as f64 / m as f64;
-                        dmu[b * a_dim + k] = (pi * delta).sin() / pi / m as f32;
-                    } else {
-                        pl += (0.5 * delta * delta) as f64 / m as f64;
-                        dmu[b * a_dim + k] = delta / m as f32;
-                    }
-                }
+                let r = b * a_dim..(b + 1) * a_dim;
+                pl += imitation_loss(
+                    &tape.mu[r.clone()],
+                    &data.actions[i * a_dim..(i + 1) * a_dim],
+                    m,
+                    &mut dmu[r],
+                );
                 let err = tape.v[b] - data.targets[i];
                 vl += (err * err) as f64 / m as f64;
                 dv[b] = (cfg.vf_coef as f32) * 2.0 * err / m as f32;

@@ -132,6 +132,17 @@ pub fn clip_grad_norm(grads: &mut ActorCritic, max_norm: f64) -> f64 {
     norm
 }
 
+/// The floor of the policy's log standard deviations.
+pub const LOG_STD_MIN: f32 = -5.0;
+
+/// Keeps the policy's log standard deviations in [[`LOG_STD_MIN`], `max`] (the
+/// config's `log_std_max`), after every update of every algorithm.
+pub fn clamp_log_std(net: &mut ActorCritic, max: f32) {
+    net.log_std
+        .iter_mut()
+        .for_each(|l| *l = l.clamp(LOG_STD_MIN, max));
+}
+
 /// log N(a; mu, σ) summed over action dimensions.
 pub fn gaussian_logp(a: &[f32], mu: &[f32], log_std: &[f32]) -> f64 {
     let mut lp = 0.0;

@@ -4,7 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{ObsLayout, RewardKind};
+use super::exit::ExitConfig;
+use crate::sim::{vec_env::TrainingRules, ActionFrame, ObsLayout, RewardKind};
 
 /// Which algorithm trains the policy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -148,12 +149,27 @@ pub struct TrainConfig {
     pub max_grad_norm: f64,
     /// Hidden widths (the paper: two layers).
     pub hidden: Vec<usize>,
-    /// Initial log standard deviation of the policy.
+    /// Initial log standard deviation of the policy. The paper's setting, −0.5 on a
+    /// heading of π·a, is about 110° of heading noise: too much to ever stumble on the
+    /// fighter–decoy timing (issue 12's review).
     pub init_log_std: f32,
+    /// The ceiling the log standard deviations are clamped to after every step (0.5 in
+    /// the paper's setting). A noisy policy can survive to the step cap while its mean
+    /// flies off the map, so a low ceiling keeps the noise from growing into that trap.
+    pub log_std_max: f32,
     /// Reward function.
     pub reward: RewardKind,
     /// Observation layout.
     pub observation: ObsLayout,
+    /// What the heading output is measured from (`absolute`, the paper's, or
+    /// `sam_relative`); recorded in the model's action layout.
+    pub action_frame: ActionFrame,
+    /// Training-only rules of the environments (off: the paper's episodes).
+    pub rules: TrainingRules,
+    /// The learning rate's decay (eq. 20) stops at this fraction of `lr` instead of 0.
+    pub lr_floor: f64,
+    /// The clip range's decay (eq. 21) stops at this fraction of `clip` instead of 0.
+    pub clip_floor: f64,
     /// Start randomisation when `tricks.domain_randomisation` is on.
     pub randomisation: TrainRandomisation,
     /// Half-width of `local` randomisation, km.
@@ -166,6 +182,10 @@ pub struct TrainConfig {
     pub eval_every: usize,
     /// Situations per set (local, wide) in the in-training evaluation.
     pub eval_episodes: usize,
+    /// Keep the network that scored best on the in-training evaluation (successes over
+    /// both sets, then the shorter mean mission) and export it instead of the last one:
+    /// checkpoint selection on the trainer's own evaluation set, never the held-out one.
+    pub keep_best: bool,
     /// Write a checkpoint every this many rounds (0 = only at the end).
     pub checkpoint_every: usize,
     /// Beyond the paper: transitions of scripted-tactic demonstrations to clone before
@@ -184,6 +204,9 @@ pub struct TrainConfig {
     pub dagger_steps: u64,
     /// Epochs over the aggregated demonstrations after each DAgger round.
     pub dagger_epochs: usize,
+    /// Beyond the paper: search-guided training (expert iteration), off unless
+    /// `exit.every > 0`; see [`super::exit`].
+    pub exit: ExitConfig,
 }
 
 impl Default for TrainConfig {
@@ -206,8 +229,13 @@ impl Default for TrainConfig {
             max_grad_norm: 0.5,
             hidden: vec![64, 64],
             init_log_std: -0.5,
+            log_std_max: 0.5,
             reward: RewardKind::Shaped,
             observation: ObsLayout::Markov,
+            action_frame: ActionFrame::Absolute,
+            rules: TrainingRules::default(),
+            lr_floor: 0.0,
+            clip_floor: 0.0,
             randomisation: TrainRandomisation::Mixed,
             local_radius_km: 10.0,
             tricks: Tricks::default(),
@@ -215,12 +243,14 @@ impl Default for TrainConfig {
             eval_every: 10,
             eval_episodes: 100,
             checkpoint_every: 50,
+            keep_best: false,
             bc_steps: 0,
             bc_epochs: 10,
             bc_lr: None,
             dagger_rounds: 0,
             dagger_steps: 100_000,
             dagger_epochs: 3,
+            exit: ExitConfig::default(),
         }
     }
 }
@@ -263,21 +293,22 @@ impl TrainConfig {
     }
 
     /// The Adam learning rate at `frac`, the remaining fraction of training (1 at the
-    /// first round, falling linearly towards 0 at the last): `lr · frac` when
-    /// `tricks.lr_decay` is on (eq. 20), else the constant `lr`.
+    /// first round, falling linearly towards 0 at the last): `lr · max(frac, lr_floor)`
+    /// when `tricks.lr_decay` is on (eq. 20), else the constant `lr`.
     pub fn lr_at(&self, frac: f64) -> f64 {
         if self.tricks.lr_decay {
-            self.lr * frac
+            self.lr * frac.max(self.lr_floor)
         } else {
             self.lr
         }
     }
 
     /// PPO's clip range ε at `frac`, the remaining fraction of training (1 → 0):
-    /// `clip · frac` when `tricks.clip_decay` is on (eq. 21), else the constant `clip`.
+    /// `clip · max(frac, clip_floor)` when `tricks.clip_decay` is on (eq. 21), else the
+    /// constant `clip`.
     pub fn clip_at(&self, frac: f64) -> f64 {
         if self.tricks.clip_decay {
-            self.clip * frac
+            self.clip * frac.max(self.clip_floor)
         } else {
             self.clip
         }
@@ -307,6 +338,15 @@ impl TrainConfig {
         }
         if self.lr <= 0.0 || self.lr.is_nan() {
             p.push("lr must be positive");
+        }
+        if !(0.0..=1.0).contains(&self.lr_floor) || !(0.0..=1.0).contains(&self.clip_floor) {
+            p.push("lr_floor and clip_floor must lie in [0, 1]");
+        }
+        if self.log_std_max.is_nan()
+            || self.log_std_max < -5.0
+            || self.init_log_std > self.log_std_max
+        {
+            p.push("log_std_max must be at least -5 and at least init_log_std");
         }
         if self.hidden.is_empty() {
             p.push("hidden needs at least one layer");

@@ -7,6 +7,7 @@
 //! * [`common`] — Adam, clipping, running statistics, rollouts, GAE, the losses.
 //! * [`ppo`], [`a2c`], [`trpo`] — one update rule per algorithm.
 //! * [`bc`] — optional warm start: behaviour cloning of the scripted tactic.
+//! * [`exit`] — optional search-guided training: the plan-time search as teacher.
 //! * [`plot`] — learning curves (mean ± std over seeds) as CSV and SVG.
 //! * [`run`] — the training loop: metrics CSV, progress, evaluation, checkpoints.
 //! * [`artifact`] — the trained model's files: ONNX with metadata, TOML, model card.
@@ -16,6 +17,7 @@ pub mod artifact;
 pub mod bc;
 pub mod common;
 pub mod config;
+pub mod exit;
 pub mod grad;
 pub mod plot;
 pub mod ppo;

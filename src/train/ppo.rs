@@ -83,10 +83,7 @@ pub fn minibatch_epochs(
             clip_grad_norm(&mut grads, st.cfg.max_grad_norm);
             st.adam
                 .step(st.net.param_slices_mut(), grads.param_slices(), lr);
-            st.net
-                .log_std
-                .iter_mut()
-                .for_each(|l| *l = l.clamp(-5.0, 0.5));
+            super::common::clamp_log_std(&mut st.net, st.cfg.log_std_max);
             total.policy_loss += s.policy_loss;
             total.value_loss += s.value_loss;
             total.entropy += s.entropy;

@@ -46,6 +46,38 @@ pub struct TrainerState {
     /// Whether the behaviour-cloning warm start has run.
     #[serde(default)]
     pub warm_started: bool,
+    /// The best network on the in-training evaluation so far (with `keep_best`).
+    #[serde(default)]
+    pub best: Option<BestNet>,
+    /// Search-guided training's buffer and counters (with `exit.every > 0`).
+    #[serde(default)]
+    pub exit: Option<super::exit::ExitState>,
+}
+
+/// A network kept for scoring best on the in-training evaluation set.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BestNet {
+    /// The round after which it was evaluated.
+    pub round: usize,
+    /// Its score: (successes over both sets, −mean steps of the successes).
+    pub score: (usize, f64),
+    /// The network, normalisation frozen in.
+    pub net: ActorCritic,
+}
+
+/// The score [`BestNet`] ranks by, from an in-training evaluation.
+pub fn eval_score(report: &EvalReport) -> (usize, f64) {
+    let sets: Vec<&crate::eval::SetReport> = ["local", "wide"]
+        .iter()
+        .filter_map(|n| report.set(n))
+        .collect();
+    let success: usize = sets.iter().map(|s| s.success).sum();
+    let steps: f64 = sets
+        .iter()
+        .map(|s| s.mean_steps_to_success.unwrap_or(f64::INFINITY) * s.success as f64)
+        .sum::<f64>()
+        / success.max(1) as f64;
+    (success, -steps)
 }
 
 /// One row of `metrics.csv`.
@@ -79,15 +111,22 @@ pub struct Metrics {
     pub sps: f64,
     /// Wall time since the start of the run, s.
     pub wall_time_s: f64,
+    /// `exit/searched`: starts of this round's search round the policy did not win.
+    pub exit_searched: Option<usize>,
+    /// `exit/solved`: of those, the ones the search solved.
+    pub exit_solved: Option<usize>,
+    /// `exit/buffer`: labelled transitions held.
+    pub exit_buffer: Option<usize>,
 }
 
-const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,charts/SPS,wall_time_s";
+const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,charts/SPS,wall_time_s";
 
 impl Metrics {
     fn csv(&self) -> String {
         let o = |x: Option<f64>| x.map(|v| format!("{v:.6}")).unwrap_or_default();
+        let u = |x: Option<usize>| x.map(|v| v.to_string()).unwrap_or_default();
         format!(
-            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{:.1},{:.2}",
+            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{},{},{},{:.1},{:.2}",
             self.global_step,
             self.round,
             self.policy_loss,
@@ -100,6 +139,9 @@ impl Metrics {
             o(self.eval_success_local),
             o(self.eval_success_wide),
             self.learning_rate,
+            u(self.exit_searched),
+            u(self.exit_solved),
+            u(self.exit_buffer),
             self.sps,
             self.wall_time_s
         )
@@ -112,6 +154,7 @@ pub fn base_scenario(cfg: &TrainConfig) -> Result<Scenario> {
         .with_context(|| format!("unknown scenario `{}`", cfg.scenario))?;
     sc.reward = cfg.reward;
     sc.observation = cfg.observation;
+    sc.action_frame = cfg.action_frame;
     Ok(sc)
 }
 
@@ -143,7 +186,8 @@ impl TrainerState {
     pub fn new(cfg: TrainConfig) -> Result<TrainerState> {
         cfg.validate().map_err(anyhow::Error::msg)?;
         let base = base_scenario(&cfg)?;
-        let mut venv = VecEnv::from_scenarios(&env_scenarios(&cfg, &base))?;
+        let mut venv =
+            VecEnv::from_scenarios(&env_scenarios(&cfg, &base))?.with_rules(cfg.rules.clone());
         let obs = venv.reset(Rng::derive(cfg.seed, 1).next_u64());
         let mut init_rng = Rng::derive(cfg.seed, 2);
         let shape = NetShape {
@@ -171,6 +215,8 @@ impl TrainerState {
             global_step: 0,
             wall_time_s: 0.0,
             warm_started: false,
+            best: None,
+            exit: None,
             cfg,
         })
     }
@@ -180,8 +226,9 @@ impl TrainerState {
         self.round >= self.cfg.num_rounds()
     }
 
-    /// One round: rollout, GAE, update, statistics. Returns its metrics.
-    pub fn round(&mut self) -> Metrics {
+    /// One round: rollout, GAE, update, statistics, and with `exit.every > 0` the
+    /// search-guided steps. Returns its metrics.
+    pub fn round(&mut self) -> Result<Metrics> {
         let t0 = Instant::now();
         let cfg = self.cfg.clone();
         let frac = 1.0 - self.round as f64 / cfg.num_rounds() as f64;
@@ -214,6 +261,13 @@ impl TrainerState {
         if cfg.tricks.obs_norm {
             self.obs_stats.update(&rollout.obs);
         }
+        let mut exit_round = None;
+        if cfg.exit.every > 0 {
+            if self.round.is_multiple_of(cfg.exit.every) {
+                exit_round = Some(super::exit::search_round(self)?);
+            }
+            super::exit::fit(self);
+        }
         self.round += 1;
         self.global_step += cfg.batch_size() as u64;
         let dt = t0.elapsed().as_secs_f64();
@@ -222,7 +276,11 @@ impl TrainerState {
         let mean = |f: &dyn Fn(&crate::sim::vec_env::EpisodeEnd) -> f64| {
             (n_end > 0).then(|| rollout.ended.iter().map(f).sum::<f64>() / n_end as f64)
         };
-        Metrics {
+        let exit_buffer = self.exit.as_ref().map(|e| e.len(self.net.obs_dim));
+        Ok(Metrics {
+            exit_searched: exit_round.map(|e| e.searched),
+            exit_solved: exit_round.map(|e| e.solved),
+            exit_buffer,
             global_step: self.global_step,
             round: self.round,
             policy_loss: stats.policy_loss,
@@ -243,6 +301,15 @@ impl TrainerState {
             learning_rate: cfg.lr_at(frac),
             sps: cfg.batch_size() as f64 / dt.max(1e-9),
             wall_time_s: self.wall_time_s,
+        })
+    }
+
+    /// The network to export: the best on the in-training evaluation with `keep_best`
+    /// (when one was evaluated), else the current one.
+    pub fn final_net(&self) -> ActorCritic {
+        match (&self.best, self.cfg.keep_best) {
+            (Some(b), true) => b.net.clone(),
+            _ => self.export_net(),
         }
     }
 
@@ -344,19 +411,25 @@ pub fn train_until(
     let mut last_print = Instant::now();
     let rounds = state.cfg.num_rounds();
     while !state.finished() && stop_at.is_none_or(|r| state.round < r) {
-        let mut m = state.round();
+        let mut m = state.round()?;
         let cfg = &state.cfg;
         let eval_now =
             cfg.eval_every > 0 && (state.round.is_multiple_of(cfg.eval_every) || state.finished());
         if eval_now && cfg.eval_episodes > 0 {
-            let report = evaluate_net(
-                cfg,
-                &state.export_net(),
-                cfg.eval_episodes,
-                TRAINING_EVAL_SEED,
-            )?;
+            let net = state.export_net();
+            let report = evaluate_net(cfg, &net, cfg.eval_episodes, TRAINING_EVAL_SEED)?;
             m.eval_success_local = report.set("local").map(|s| s.success_rate);
             m.eval_success_wide = report.set("wide").map(|s| s.success_rate);
+            if cfg.keep_best {
+                let score = eval_score(&report);
+                if state.best.as_ref().is_none_or(|b| score > b.score) {
+                    state.best = Some(BestNet {
+                        round: state.round,
+                        score,
+                        net,
+                    });
+                }
+            }
         }
         writeln!(csv, "{}", m.csv())?;
         if progress && (last_print.elapsed().as_secs_f64() > 5.0 || state.finished() || eval_now) {
@@ -366,7 +439,7 @@ pub fn train_until(
                     .unwrap_or_else(|| "-".into())
             };
             eprintln!(
-                "[{} {} seed {}] round {}/{} step {} | {:.0} steps/s | return {} | train success {} | eval local {} wide {} | kl {:.4}",
+                "[{} {} seed {}] round {}/{} step {} | {:.0} steps/s | return {} | train success {} | eval local {} wide {} | kl {:.4}{}",
                 cfg.algorithm.as_str(),
                 cfg.scenario,
                 cfg.seed,
@@ -378,7 +451,10 @@ pub fn train_until(
                 pct(m.success_rate),
                 pct(m.eval_success_local),
                 pct(m.eval_success_wide),
-                m.approx_kl
+                m.approx_kl,
+                m.exit_buffer
+                    .map(|b| format!(" | exit buffer {b}"))
+                    .unwrap_or_default()
             );
         }
         if cfg.checkpoint_every > 0 && state.round.is_multiple_of(cfg.checkpoint_every) {

@@ -209,10 +209,7 @@ fn policy_step(st: &mut TrainerState, r: &Rollout, adv: &[f32]) -> LossStats {
     if !accepted {
         tracing::debug!("trpo: line search found no acceptable step");
     }
-    st.net
-        .log_std
-        .iter_mut()
-        .for_each(|l| *l = l.clamp(-5.0, 0.5));
+    super::common::clamp_log_std(&mut st.net, st.cfg.log_std_max);
     stats.approx_kl = kl_final;
     stats
 }

@@ -6,6 +6,7 @@ mod batching;
 mod ground;
 mod hardening;
 mod helpers;
+mod learning;
 mod policy;
 mod render;
 mod search;

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Issue 12: the recipe that learns both missions without the scripted tactic
+# (scripts/learn/<scenario>.toml), 3 seeds per scenario, JOBS runs at a time (default 2).
+# Each run keeps the network that scored best on the trainer's own evaluation set; the
+# finals are then evaluated once, deterministically and without search, on 1000 + 1000
+# starts of FINAL_SEED, a seed no recipe or checkpoint was chosen on. Writes
+# docs/experiments/learn-final.csv and the learning curves docs/experiments/learn-*.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+jobs="${JOBS:-2}"
+seeds="${SEEDS:-1 2 3}"
+# Fresh for issue 12: never used to choose anything.
+final_seed="${FINAL_SEED:-6822243278730035203}"
+cargo build --release --locked --quiet
+out=runs/learn
+mkdir -p "$out" docs/experiments
+cp target/release/sead-planner "$out/sead-planner"
+bin=./$out/sead-planner
+list=$(mktemp)
+for sc in fighter-jammer fighter-decoy; do
+  for seed in $seeds; do
+    echo "$bin train --config scripts/learn/$sc.toml --seed $seed --out $out/$sc/seed$seed --eval-episodes 0 --quiet" >>"$list"
+  done
+done
+xargs -P "$jobs" -I{} sh -c '{} 2>>runs/learn/errors.log' <"$list"
+rm -f "$list"
+csv=docs/experiments/learn-final.csv
+echo "scenario,policy,seed,set,episodes,success_rate,mean_steps,mean_bound,train_wall_s" >"$csv"
+for sc in fighter-jammer fighter-decoy; do
+  for seed in $seeds scripted; do
+    if [ "$seed" = scripted ]; then
+      policy=scripted; wall=
+    else
+      policy=$out/$sc/seed$seed/policy.json
+      wall=$(tail -n 1 "$out/$sc/seed$seed/metrics.csv" | awk -F, '{print $NF}')
+    fi
+    $bin eval --policy "$policy" --scenario "$sc" --episodes 1000 --seed "$final_seed" --json \
+      | python3 -c "
+import json, sys
+r = json.load(sys.stdin)
+for s in r['sets']:
+    print(','.join(str(x) for x in ['$sc', '$policy', '$seed', s['name'], s['episodes'],
+          s['success_rate'], s.get('mean_steps_to_success') or '', s.get('mean_bound_steps') or '', '$wall']))
+" >>"$csv"
+  done
+done
+cat "$csv"
+curves() { local c=(); for s in $seeds; do c+=("$out/$1/seed$s"); done; (IFS=,; echo "${c[*]}"); }
+for sc in fighter-jammer fighter-decoy; do
+  for metric in charts/eval_success_local charts/eval_success_wide; do
+    name=$(basename "$metric")
+    $bin plot --metric "$metric" --title "$sc, PPO + search-guided, no tactic: $name (3 seeds)" \
+      --out "docs/experiments/learn-$sc-$name" --curve "recipe=$(curves "$sc")"
+  done
+done

@@ -1,0 +1,261 @@
+//! Search-guided training (beyond the paper): expert iteration (Anthony et al., 2017,
+//! "Thinking fast and slow"; AlphaZero's policy target). The plan-time search of
+//! [`crate::planner::search`] is the teacher, the scripted tactic is not used.
+//!
+//! Every `every` rounds the trainer draws `starts` situations from its environments'
+//! own randomisations (a seed stream of its own) and flies the current policy mean on
+//! each through the exact simulator. Where it does not succeed, the search — with the
+//! current policy as its prior and the simulator as judge — looks for a plan that does;
+//! every step of a found plan is replayed to label its observation with the action the
+//! search flew. The labels go into a bounded buffer (oldest out), and after every PPO
+//! round `minibatches` supervised steps regress the policy mean onto them (the periodic
+//! heading loss of [`super::bc`], squared on speeds) with an Adam of their own. PPO
+//! keeps learning from its own experience alongside; the buffer only ever holds
+//! successes the search found from states the policy failed on.
+//!
+//! Off unless `exit.every > 0`. Deterministic, like the rest of the trainer.
+
+use serde::{Deserialize, Serialize};
+
+use super::bc::imitation_loss;
+use super::common::{clip_grad_norm, Adam};
+use super::grad::{backward, forward};
+use super::run::TrainerState;
+use crate::planner::search::{plan_with_search, Prior, SearchMode, SearchOptions};
+use crate::planner::{plan_mission, Cancel};
+use crate::rng::Rng;
+use crate::sim::bound::remaining_steps;
+use crate::sim::randomise::sample_situation;
+use crate::sim::{Env, Mission, Outcome};
+
+/// Settings of search-guided training.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExitConfig {
+    /// Search for labels every this many rounds (0 = off, the paper's setting).
+    pub every: usize,
+    /// Starts drawn per search round; those the policy already wins cost one rollout.
+    pub starts: usize,
+    /// Search candidates per iteration.
+    pub candidates: usize,
+    /// Search iterations at most.
+    pub iterations: usize,
+    /// The search's temperature on the policy's own noise.
+    pub temperature: f32,
+    /// Search for the shortest success within the budget (`best`) instead of the first.
+    pub best: bool,
+    /// Also search from starts the policy wins, when its mission is longer than this
+    /// many times the physical lower bound (0 = only failures).
+    pub slow_factor: f64,
+    /// Supervised minibatch steps on the buffer after every round.
+    pub minibatches: usize,
+    /// Labelled transitions kept at most (oldest dropped first).
+    pub buffer: usize,
+    /// Adam step size of the supervised steps.
+    pub lr: f64,
+}
+
+impl Default for ExitConfig {
+    fn default() -> Self {
+        ExitConfig {
+            every: 0,
+            starts: 32,
+            candidates: 64,
+            iterations: 8,
+            temperature: 3.0,
+            best: false,
+            slow_factor: 0.0,
+            minibatches: 8,
+            buffer: 50_000,
+            lr: 3e-4,
+        }
+    }
+}
+
+/// What search-guided training keeps between rounds (saved in checkpoints).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ExitState {
+    /// Labelled observations, row by row.
+    pub obs: Vec<f32>,
+    /// The search's actions for them.
+    pub actions: Vec<f32>,
+    /// The supervised steps' optimiser.
+    pub adam: Adam,
+    /// Where starts and search seeds come from.
+    pub rng: Rng,
+    /// Starts the policy did not win (or won slowly), over the run.
+    pub searched: u64,
+    /// Of those, the ones the search solved.
+    pub solved: u64,
+    /// Starts drawn over the run.
+    pub drawn: u64,
+}
+
+/// What one search round did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ExitRound {
+    /// Starts drawn.
+    pub drawn: usize,
+    /// Starts searched (failed or slow).
+    pub searched: usize,
+    /// Searches that found a success.
+    pub solved: usize,
+}
+
+impl ExitState {
+    /// An empty buffer for `st`'s network.
+    pub fn new(st: &TrainerState) -> ExitState {
+        ExitState {
+            obs: Vec::new(),
+            actions: Vec::new(),
+            adam: Adam::new(&st.net.param_slices()),
+            rng: Rng::derive(st.cfg.seed, 5),
+            searched: 0,
+            solved: 0,
+            drawn: 0,
+        }
+    }
+
+    /// Labelled transitions held.
+    pub fn len(&self, obs_dim: usize) -> usize {
+        self.obs.len() / obs_dim.max(1)
+    }
+
+    /// Whether the buffer is empty.
+    pub fn is_empty(&self) -> bool {
+        self.obs.is_empty()
+    }
+}
+
+/// Draws starts, searches where the policy fails, and adds the found plans' labels.
+pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
+    let cfg = st.cfg.exit.clone();
+    let net = st.export_net();
+    let log_std = net.log_std.clone();
+    let mut ex = st.exit.take().unwrap_or_else(|| ExitState::new(st));
+    let mut out = ExitRound::default();
+    let envs = st.venv.envs();
+    for k in 0..cfg.starts {
+        let sc = envs[k % envs.len()].scenario().clone();
+        let situation = sample_situation(&sc, sc.randomisation, &mut ex.rng);
+        let search_seed = ex.rng.next_u64();
+        let Ok(mission) = Mission::new(sc, situation) else {
+            continue;
+        };
+        out.drawn += 1;
+        let plan = plan_mission(&mission, &net)?;
+        let slow = cfg.slow_factor > 0.0
+            && plan.outcome == Outcome::Success
+            && plan.steps as f64
+                > cfg.slow_factor * {
+                    let (env, _, _) = Env::start(&mission);
+                    remaining_steps(mission.scenario(), env.state())
+                };
+        if plan.outcome == Outcome::Success && !slow {
+            continue;
+        }
+        out.searched += 1;
+        let opts = SearchOptions {
+            mode: if cfg.best || slow {
+                SearchMode::Best
+            } else {
+                SearchMode::Auto
+            },
+            candidates: cfg.candidates,
+            iterations: cfg.iterations,
+            seed: search_seed,
+            temperature: cfg.temperature,
+            prior: Prior::Policy,
+            time_limit: None,
+            robust: None,
+        };
+        let searched = plan_with_search(&mission, &net, Some(&log_std), &opts, &Cancel::new())?;
+        let found = searched.plan;
+        if found.outcome != Outcome::Success || (slow && found.steps >= plan.steps) {
+            continue;
+        }
+        out.solved += 1;
+        // Replay the found plan to label each observation with the action flown.
+        let (mut env, mut obs, _) = Env::start(&mission);
+        for a in &found.actions {
+            ex.obs.extend_from_slice(&obs);
+            ex.actions
+                .extend(a.iter().enumerate().map(|(j, &v)| label(j, v)));
+            let r = env.step(a).expect("the plan's actions fit its scenario");
+            obs = r.obs;
+        }
+    }
+    let d = st.net.obs_dim;
+    let a_dim = st.net.act_dim;
+    let excess = ex.len(d).saturating_sub(cfg.buffer);
+    if excess > 0 {
+        ex.obs.drain(..excess * d);
+        ex.actions.drain(..excess * a_dim);
+    }
+    ex.drawn += out.drawn as u64;
+    ex.searched += out.searched as u64;
+    ex.solved += out.solved as u64;
+    st.exit = Some(ex);
+    Ok(out)
+}
+
+/// A flown action as a label in the network's output range: headings (even
+/// components) wrapped into [−1, 1), speeds clamped (the environment clamps them).
+fn label(j: usize, v: f32) -> f32 {
+    if j.is_multiple_of(2) {
+        (v + 1.0).rem_euclid(2.0) - 1.0
+    } else {
+        v.clamp(-1.0, 1.0)
+    }
+}
+
+/// `exit.minibatches` supervised steps of the policy mean on random minibatches of the
+/// buffer (the value head is left to PPO). Returns the mean policy loss, if any step ran.
+pub fn fit(st: &mut TrainerState) -> Option<f64> {
+    let cfg = st.cfg.clone();
+    let mut ex = st.exit.take()?;
+    let (d, a_dim) = (st.net.obs_dim, st.net.act_dim);
+    let n = ex.len(d);
+    if n == 0 || cfg.exit.minibatches == 0 {
+        st.exit = Some(ex);
+        return None;
+    }
+    let m = cfg.minibatch_size.clamp(1, n);
+    let mut total = 0.0;
+    for _ in 0..cfg.exit.minibatches {
+        let rows: Vec<usize> = (0..m)
+            .map(|_| (ex.rng.next_u64() % n as u64) as usize)
+            .collect();
+        let mb: Vec<f32> = rows
+            .iter()
+            .flat_map(|&i| ex.obs[i * d..(i + 1) * d].iter().copied())
+            .collect();
+        let tape = forward(&st.net, &mb);
+        let mut dmu = vec![0.0f32; m * a_dim];
+        let mut loss = 0.0;
+        for (b, &i) in rows.iter().enumerate() {
+            let r = b * a_dim..(b + 1) * a_dim;
+            loss += imitation_loss(
+                &tape.mu[r.clone()],
+                &ex.actions[i * a_dim..(i + 1) * a_dim],
+                m,
+                &mut dmu[r],
+            );
+        }
+        let mut g = st.net.zeros_like();
+        backward(
+            &st.net,
+            &tape,
+            &dmu,
+            &vec![0.0; m],
+            &vec![0.0; a_dim],
+            &mut g,
+        );
+        clip_grad_norm(&mut g, cfg.max_grad_norm);
+        ex.adam
+            .step(st.net.param_slices_mut(), g.param_slices(), cfg.exit.lr);
+        total += loss;
+    }
+    st.exit = Some(ex);
+    Some(total / cfg.exit.minibatches as f64)
+}

@@ -1,0 +1,334 @@
+//! Issue 12's switches for learning without the scripted tactic: the `sam_relative`
+//! action frame (layout `v2`), the `ego` observation, the training-only episode rules,
+//! and search-guided training.
+
+use std::f64::consts::PI;
+
+use sead_planner::planner::{plan, Scripted};
+use sead_planner::policy::contract::{keys, ContractError, PolicyMeta};
+use sead_planner::rng::Rng;
+use sead_planner::sim::action::{action_for, command_for, wrap_pi};
+use sead_planner::sim::randomise::sample_situation;
+use sead_planner::sim::vec_env::{unwinnable, TrainingRules};
+use sead_planner::sim::{
+    ActionFrame, Env, ObsLayout, Outcome, Randomisation, Scenario, Situation, VecEnv,
+};
+use sead_planner::train::config::TrainRandomisation;
+use sead_planner::train::run::train;
+use sead_planner::train::{Algorithm, TrainConfig, TrainerState};
+
+use crate::helpers::{env_at, env_mid, fly};
+
+fn relative(mut sc: Scenario) -> Scenario {
+    sc.action_frame = ActionFrame::SamRelative;
+    sc
+}
+
+fn sit(uavs: &[[f64; 2]], sams: &[[f64; 2]]) -> Situation {
+    Situation {
+        uavs: uavs.to_vec(),
+        sams: sams.to_vec(),
+    }
+}
+
+#[test]
+fn a_relative_heading_of_zero_flies_at_the_nearest_live_sam() {
+    let sc = relative(Scenario::fighter_decoy());
+    let env = env_at(&sc, &sit(&[[10.0, 10.0], [90.0, 20.0]], &[[50.0, 50.0]]));
+    let c = command_for(&sc, env.state(), 0, 0.0, 1.0);
+    assert!(
+        (c.heading_rad - PI / 4.0).abs() < 1e-12,
+        "{}",
+        c.heading_rad
+    );
+    assert_eq!(c.speed_mps, 250.0);
+    // 0.5 turns left of the bearing by 90°, ±1 flies straight away.
+    let c = command_for(&sc, env.state(), 1, 0.5, -1.0);
+    let bearing = (50.0f64 - 20.0).atan2(50.0 - 90.0);
+    assert!((c.heading_rad - wrap_pi(bearing + PI / 2.0)).abs() < 1e-12);
+    let away = command_for(&sc, env.state(), 1, 1.0, 0.0).heading_rad;
+    assert!((wrap_pi(away - bearing).abs() - PI).abs() < 1e-12);
+    // The absolute frame is the paper's: 0 is east wherever the SAM is.
+    let abs = Scenario::fighter_decoy();
+    assert_eq!(command_for(&abs, env.state(), 0, 0.0, 1.0).heading_rad, 0.0);
+}
+
+#[test]
+fn action_for_inverts_command_for_in_both_frames() {
+    let mut rng = Rng::seed_from_u64(12);
+    for frame in ActionFrame::ALL {
+        let mut sc = Scenario::fighter_jammer();
+        sc.action_frame = frame;
+        for _ in 0..200 {
+            let s = sample_situation(&sc, Randomisation::Wide, &mut rng);
+            let env = env_at(&sc, &s);
+            let (h, v) = (rng.range(-PI, PI), rng.range(12.5, 250.0));
+            for uav in 0..2 {
+                let a = action_for(&sc, env.state(), uav, h, v);
+                let c = command_for(&sc, env.state(), uav, a[0], a[1]);
+                assert!(wrap_pi(c.heading_rad - h).abs() < 1e-5, "{frame:?}");
+                assert!((c.speed_mps - v).abs() < 1e-3);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_scripted_tactic_flies_the_same_plan_in_either_frame() {
+    let mut rng = Rng::seed_from_u64(7);
+    for sc in [Scenario::fighter_jammer(), Scenario::fighter_decoy()] {
+        for _ in 0..40 {
+            let s = sample_situation(&sc, Randomisation::Wide, &mut rng);
+            let a = plan(&sc, &s, &Scripted).unwrap();
+            let b = plan(&relative(sc.clone()), &s, &Scripted).unwrap();
+            assert_eq!(a.outcome, b.outcome, "{}", sc.name);
+            assert_eq!(a.steps, b.steps, "{}", sc.name);
+            let worst = a
+                .tracks
+                .iter()
+                .zip(&b.tracks)
+                .flat_map(|(ta, tb)| ta.iter().zip(tb))
+                .map(|(p, q)| (p[0] - q[0]).abs().max((p[1] - q[1]).abs()))
+                .fold(0.0, f64::max);
+            // The frames differ by rounding only: actions are f32, so a heading is good
+            // to ~1e-7 rad, ~0.1 mm per 1 km step, whichever way it is measured.
+            assert!(worst < 1e-4, "{}: tracks differ by {worst} km", sc.name);
+        }
+    }
+}
+
+#[test]
+fn the_ego_observation_has_no_compass() {
+    // With the SAM at the map's centre a quarter turn maps the map onto itself, so
+    // every feature, the edge rays too, must be unchanged.
+    let mut rng = Rng::seed_from_u64(3);
+    for base in [Scenario::fighter_jammer(), Scenario::fighter_decoy()] {
+        let mut sc = relative(base);
+        sc.observation = ObsLayout::Ego;
+        for layout in [ObsLayout::Paper, ObsLayout::Markov, ObsLayout::Ego] {
+            assert_eq!(layout.feature_names(&sc).len(), layout.dim(&sc));
+        }
+        let c = [50.0, 50.0];
+        for _ in 0..50 {
+            let uavs: Vec<[f64; 2]> = (0..2)
+                .map(|_| [rng.range(1.0, 99.0), rng.range(1.0, 99.0)])
+                .collect();
+            let obs0 = env_mid(&sc, &sit(&uavs, &[c])).observe();
+            for quarter in 1..4 {
+                let a = quarter as f64 * PI / 2.0;
+                let turned: Vec<[f64; 2]> = uavs
+                    .iter()
+                    .map(|p| {
+                        let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+                        [
+                            c[0] + dx * a.cos() - dy * a.sin(),
+                            c[1] + dx * a.sin() + dy * a.cos(),
+                        ]
+                    })
+                    .collect();
+                let obs = env_mid(&sc, &sit(&turned, &[c])).observe();
+                for (k, (x, y)) in obs0.iter().zip(&obs).enumerate() {
+                    assert!(
+                        (x - y).abs() < 1e-5,
+                        "{}: {} changed by a quarter turn: {x} vs {y}",
+                        sc.name,
+                        ObsLayout::Ego.feature_names(&sc)[k]
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_model_in_the_relative_frame_is_read_and_an_unknown_action_layout_refused() {
+    let mut sc = relative(Scenario::fighter_decoy());
+    sc.observation = ObsLayout::Ego;
+    let meta = PolicyMeta::for_scenario(&sc, "m", "fixture");
+    assert!(meta.action_layout.starts_with("v2:fighter.heading_to_sam,"));
+    let props: std::collections::BTreeMap<_, _> = meta.to_props().into_iter().collect();
+    let read = PolicyMeta::from_props(&props).unwrap();
+    let played = read.scenario().unwrap();
+    assert_eq!(played.action_frame, ActionFrame::SamRelative);
+    assert_eq!(played.observation, ObsLayout::Ego);
+
+    let mut props = props;
+    props.insert(
+        keys::ACTION_LAYOUT.into(),
+        "v7:fighter.heading,fighter.speed,decoy.heading,decoy.speed".into(),
+    );
+    let err = PolicyMeta::from_props(&props).unwrap_err();
+    assert!(matches!(err, ContractError::UnknownActionLayout(_)));
+    assert!(err.to_string().contains("unknown version"), "{err}");
+}
+
+/// The decoy scenario after the decoy has drawn the SAM's shot: `cooldown` steps of
+/// reload left, the fighter `gap` km outside its attack range.
+fn decoy_spent(cooldown: u32, gap: f64) -> Env {
+    let sc = Scenario::fighter_decoy();
+    let mut env = env_mid(
+        &sc,
+        &sit(&[[80.0 - 20.0 - gap, 80.0], [80.0, 70.0]], &[[80.0, 80.0]]),
+    );
+    let mut st = env.state().clone();
+    st.uavs[1].alive = false;
+    st.sams[0].cooldown = cooldown;
+    env.resume(st).unwrap();
+    env
+}
+
+#[test]
+fn unwinnable_means_no_action_sequence_wins() {
+    let sc = Scenario::fighter_decoy();
+    assert!(unwinnable(&sc, decoy_spent(0, 3.0).state()));
+    assert!(!unwinnable(&sc, decoy_spent(4, 3.0).state()));
+    // Ready SAM, no decoy: 300 random action sequences, none succeeds.
+    let mut rng = Rng::seed_from_u64(1);
+    for _ in 0..300 {
+        let mut env = decoy_spent(0, rng.range(0.1, 10.0));
+        for _ in 0..60 {
+            let a: Vec<f32> = (0..4).map(|_| rng.range(-1.0, 1.0) as f32).collect();
+            let r = env.step(&a).unwrap();
+            assert_ne!(r.info.outcome, Some(Outcome::Success));
+            if r.terminated {
+                break;
+            }
+        }
+    }
+    // While the SAM reloads the fighter can still dash in and win.
+    let mut env = decoy_spent(4, 1.5);
+    let r1 = env.step(&fly(&sc, &[(0.0, 250.0), (0.0, 12.5)])).unwrap();
+    let r2 = env.step(&fly(&sc, &[(0.0, 250.0), (0.0, 12.5)])).unwrap();
+    assert!(r1.info.outcome.is_none());
+    assert_eq!(r2.info.outcome, Some(Outcome::Success));
+    // A live jammer brings the fighter-jammer SAM within reach: never unwinnable.
+    let fj = Scenario::fighter_jammer();
+    let env = env_at(&fj, &Situation::nominal(&fj));
+    assert!(!unwinnable(&fj, env.state()));
+}
+
+#[test]
+fn training_rules_cut_unwinnable_episodes_short_and_pay_failure_exactly() {
+    let mut fd = Scenario::fighter_decoy();
+    fd.randomisation = Randomisation::None;
+    let venv_with = |rules: TrainingRules| {
+        let mut venv = VecEnv::new(&fd, 1).unwrap().with_rules(rules);
+        venv.reset(0);
+        venv
+    };
+    // From the nominal start the decoy dashes in and is shot while the fighter creeps
+    // away: once the SAM has reloaded the mission cannot be won.
+    let spend_decoy = |rules: TrainingRules| {
+        let mut venv = venv_with(rules);
+        for step in 0..200 {
+            let st = venv.envs()[0].state().clone();
+            let to_sam = |i: usize| {
+                let d = st.sams[0].pos - st.uavs[i].pos;
+                d.y.atan2(d.x)
+            };
+            let a = fly(&fd, &[(to_sam(0) + PI, 12.5), (to_sam(1), 250.0)]);
+            let r = venv.step(&a).unwrap();
+            if let Some(e) = r.ended.first() {
+                return Some((step, r.rewards[0], r.terminated[0], e.clone()));
+            }
+        }
+        None
+    };
+    assert_eq!(
+        spend_decoy(TrainingRules::default()),
+        None,
+        "without the rule the episode flies on"
+    );
+    let (_, reward, terminated, end) = spend_decoy(TrainingRules {
+        exact_failure: false,
+        stop_unwinnable: true,
+    })
+    .expect("the episode was cut short");
+    assert!(end.cut_short && terminated);
+    assert_eq!(reward, -1.0);
+    assert_eq!(end.outcome, Outcome::Truncated);
+
+    // Exact failure: the fighter flies into the SAM's range alone.
+    let lone = |rules: TrainingRules| {
+        let mut venv = venv_with(rules);
+        loop {
+            let st = venv.envs()[0].state().clone();
+            let d = st.sams[0].pos - st.uavs[0].pos;
+            let a = fly(&fd, &[(d.y.atan2(d.x), 250.0), (PI, 12.5)]);
+            let r = venv.step(&a).unwrap();
+            if !r.ended.is_empty() {
+                return r.rewards[0];
+            }
+        }
+    };
+    let shaped = lone(TrainingRules::default());
+    let exact = lone(TrainingRules {
+        exact_failure: true,
+        stop_unwinnable: false,
+    });
+    assert_eq!(exact, -1.0);
+    assert!(
+        shaped > -0.95 && shaped < -0.5,
+        "shaped failure pays {shaped}"
+    );
+}
+
+fn exit_config() -> TrainConfig {
+    let mut c = TrainConfig::for_algorithm(Algorithm::Ppo);
+    c.scenario = "fighter-decoy".into();
+    c.observation = ObsLayout::Ego;
+    c.action_frame = ActionFrame::SamRelative;
+    c.randomisation = TrainRandomisation::Local;
+    c.init_log_std = -2.0;
+    c.log_std_max = -1.0;
+    c.rules = TrainingRules {
+        exact_failure: true,
+        stop_unwinnable: true,
+    };
+    c.total_steps = 4 * 1024;
+    c.eval_every = 2;
+    c.eval_episodes = 10;
+    c.keep_best = true;
+    c.checkpoint_every = 0;
+    c.exit.every = 2;
+    c.exit.starts = 6;
+    c.exit.candidates = 32;
+    c.exit.iterations = 4;
+    c
+}
+
+#[test]
+fn search_guided_training_labels_what_the_search_solves_and_is_deterministic() {
+    let cfg = exit_config();
+    let (d1, d2) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let a = train(TrainerState::new(cfg.clone()).unwrap(), d1.path(), false).unwrap();
+    let ex = a.exit.as_ref().expect("search rounds ran");
+    assert_eq!(ex.drawn, 2 * 6, "two search rounds of six starts");
+    assert!(ex.searched > 0, "an untrained policy fails some starts");
+    assert!(ex.solved > 0, "the search solves some of them");
+    let n = ex.len(a.net.obs_dim);
+    assert!(n > 0 && ex.actions.len() == n * a.net.act_dim);
+    assert!(ex.actions.iter().all(|v| (-1.0..=1.0).contains(v)));
+    // Replaying every buffered action sequence is not possible without its start,
+    // but the buffer's observations are the environment's: finite and of its layout.
+    assert!(ex.obs.iter().all(|v| v.is_finite()));
+    let best = a.best.as_ref().expect("kept the best evaluated network");
+    assert!(best.round == 2 || best.round == 4);
+    let metrics = std::fs::read_to_string(d1.path().join("metrics.csv")).unwrap();
+    assert!(metrics.lines().next().unwrap().contains("exit/solved"));
+
+    let b = train(TrainerState::new(cfg).unwrap(), d2.path(), false).unwrap();
+    let bits = |s: &TrainerState| -> Vec<u32> {
+        s.net
+            .param_slices()
+            .concat()
+            .iter()
+            .map(|x| x.to_bits())
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b), "search-guided training is seeded too");
+    assert_eq!(
+        sead_planner::train::artifact::algorithm_name(&a.cfg),
+        "ppo+exit"
+    );
+}
