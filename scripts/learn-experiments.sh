@@ -20,6 +20,8 @@ bin=./$out/sead-planner
 list=$(mktemp)
 for sc in fighter-jammer fighter-decoy; do
   for seed in $seeds; do
+    # A finished run is kept (rerun it by deleting its directory).
+    [ -f "$out/$sc/seed$seed/policy.json" ] && continue
     echo "$bin train --config scripts/learn/$sc.toml --seed $seed --out $out/$sc/seed$seed --eval-episodes 0 --quiet" >>"$list"
   done
 done

@@ -6,6 +6,7 @@ use std::f64::consts::PI;
 
 use sead_planner::planner::{plan, Scripted};
 use sead_planner::policy::contract::{keys, ContractError, PolicyMeta};
+use sead_planner::policy::OnnxPolicy;
 use sead_planner::rng::Rng;
 use sead_planner::sim::action::{action_for, command_for, wrap_pi};
 use sead_planner::sim::randomise::sample_situation;
@@ -15,9 +16,9 @@ use sead_planner::sim::{
 };
 use sead_planner::train::config::TrainRandomisation;
 use sead_planner::train::run::train;
-use sead_planner::train::{Algorithm, TrainConfig, TrainerState};
+use sead_planner::train::{write_model, Algorithm, TrainConfig, TrainerState};
 
-use crate::helpers::{env_at, env_mid, fly};
+use crate::helpers::{env_at, env_mid, fly, ort_env};
 
 fn relative(mut sc: Scenario) -> Scenario {
     sc.action_frame = ActionFrame::SamRelative;
@@ -330,5 +331,66 @@ fn search_guided_training_labels_what_the_search_solves_and_is_deterministic() {
     assert_eq!(
         sead_planner::train::artifact::algorithm_name(&a.cfg),
         "ppo+exit"
+    );
+}
+
+#[test]
+fn a_model_of_the_new_layouts_exports_and_plans_the_same_through_ort() {
+    let mut cfg = exit_config();
+    cfg.total_steps = 2 * 1024;
+    let dir = tempfile::tempdir().unwrap();
+    let st = train(TrainerState::new(cfg).unwrap(), dir.path(), false).unwrap();
+    let path = dir.path().join("model.onnx");
+    write_model(&path, "ego-test", &st, None).unwrap();
+    let card = std::fs::read_to_string(path.with_extension("md")).unwrap();
+    assert!(card.contains("`ppo+exit`") && card.contains("action frame `sam_relative`"));
+    let policy = OnnxPolicy::load(ort_env(), &path, 1).unwrap();
+    assert_eq!(policy.meta().algorithm, "ppo+exit");
+    let sc = policy.scenario().clone();
+    assert_eq!(sc.action_frame, ActionFrame::SamRelative);
+    assert_eq!(sc.observation, ObsLayout::Ego);
+    let net = st.final_net();
+    let mut rng = Rng::seed_from_u64(5);
+    for _ in 0..10 {
+        let s = sample_situation(&sc, Randomisation::Wide, &mut rng);
+        let a = plan(&sc, &s, &net).unwrap();
+        let b = plan(&sc, &s, &policy).unwrap();
+        assert_eq!((a.outcome.clone(), a.steps), (b.outcome, b.steps));
+        assert_eq!(a.tracks.len(), b.tracks.len());
+    }
+}
+
+#[test]
+fn schedules_stop_at_their_floors_and_the_noise_at_its_ceiling() {
+    let mut c = TrainConfig {
+        lr_floor: 0.1,
+        clip_floor: 0.25,
+        ..TrainConfig::default()
+    };
+    assert_eq!(c.lr_at(1.0), c.lr);
+    assert!((c.lr_at(0.5) - 0.5 * c.lr).abs() < 1e-15);
+    assert!((c.lr_at(0.01) - 0.1 * c.lr).abs() < 1e-15);
+    assert!((c.clip_at(0.0) - 0.25 * c.clip).abs() < 1e-15);
+    c.tricks.lr_decay = false;
+    assert_eq!(c.lr_at(0.01), c.lr);
+    // The paper's defaults decay to 0.
+    let d = TrainConfig::default();
+    assert_eq!(d.lr_at(0.0), 0.0);
+    assert_eq!(d.clip_at(0.0), 0.0);
+    // A start above the ceiling is refused by name.
+    c.init_log_std = 0.0;
+    c.log_std_max = -1.0;
+    assert!(c.validate().unwrap_err().contains("log_std_max"));
+    // A trained run never exceeds its ceiling.
+    let mut cfg = exit_config();
+    cfg.exit.every = 0;
+    cfg.init_log_std = -1.05;
+    cfg.total_steps = 3 * 1024;
+    let dir = tempfile::tempdir().unwrap();
+    let st = train(TrainerState::new(cfg).unwrap(), dir.path(), false).unwrap();
+    assert!(
+        st.net.log_std.iter().all(|&l| l <= -1.0),
+        "{:?}",
+        st.net.log_std
     );
 }
