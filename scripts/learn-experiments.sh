@@ -35,7 +35,7 @@ for sc in fighter-jammer fighter-decoy; do
       policy=scripted; wall=
     else
       policy=$out/$sc/seed$seed/policy.json
-      wall=$(tail -n 1 "$out/$sc/seed$seed/metrics.csv" | awk -F, '{print $NF}')
+      wall=$(awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="wall_time_s") c=i} END{print $c}' "$out/$sc/seed$seed/metrics.csv")
     fi
     $bin eval --policy "$policy" --scenario "$sc" --episodes 1000 --seed "$final_seed" --json \
       | python3 -c "

@@ -20,6 +20,11 @@ pub struct TrainingRules {
     /// End an episode, as a failure paying −1, once the mission can no longer be won
     /// (see [`unwinnable`]) instead of flying on to the step cap.
     pub stop_unwinnable: bool,
+    /// An extra cost paid every step (0: none). The `shaped` reward's own step cost is
+    /// 0.001, and its shaping pays the same whatever the speed, so a mission 12 steps
+    /// longer than it need be costs a learner only about 6 % of its success reward
+    /// (γ = 0.995): too weak a pull toward the shortest mission.
+    pub step_cost: f64,
 }
 
 /// Whether no sequence of actions can still win from `state`: some live SAM is ready
@@ -196,6 +201,7 @@ impl VecEnv {
         for (i, env) in self.envs.iter_mut().enumerate() {
             let mut r = env.step(&actions[i * self.act_dim..(i + 1) * self.act_dim])?;
             let mut cut_short = false;
+            r.reward -= self.rules.step_cost;
             if self.rules.exact_failure && matches!(r.info.outcome, Some(Outcome::Failure { .. })) {
                 r.reward = -1.0;
             }

@@ -243,6 +243,7 @@ fn training_rules_cut_unwinnable_episodes_short_and_pay_failure_exactly() {
     let (_, reward, terminated, end) = spend_decoy(TrainingRules {
         exact_failure: false,
         stop_unwinnable: true,
+        step_cost: 0.0,
     })
     .expect("the episode was cut short");
     assert!(end.cut_short && terminated);
@@ -266,6 +267,7 @@ fn training_rules_cut_unwinnable_episodes_short_and_pay_failure_exactly() {
     let exact = lone(TrainingRules {
         exact_failure: true,
         stop_unwinnable: false,
+        step_cost: 0.0,
     });
     assert_eq!(exact, -1.0);
     assert!(
@@ -285,6 +287,7 @@ fn exit_config() -> TrainConfig {
     c.rules = TrainingRules {
         exact_failure: true,
         stop_unwinnable: true,
+        step_cost: 0.0,
     };
     c.total_steps = 4 * 1024;
     c.eval_every = 2;
