@@ -156,41 +156,48 @@ pub async fn post_plan(
     } = plan_request(&state, &req, form).await?;
     let timing = server_timing(&searched);
     match (form, job.place.origin) {
+        // The geographic answers cost a geodesic solution per point (a GeoJSON answer
+        // about 4× its JSON one): built and serialised off the async threads.
         (AnswerForm::GeoJson, Some(origin)) => {
-            let body = PlanGeoJson::new(
-                &job.mission,
-                &searched.plan,
-                origin,
-                job.place.start,
-                &job.plan_id,
-            );
+            let body = planning::on_cpu(&state, move || {
+                serde_json::to_vec(&PlanGeoJson::new(
+                    &job.mission,
+                    &searched.plan,
+                    origin,
+                    job.place.start,
+                    &job.plan_id,
+                ))
+            })
+            .await?
+            .map_err(|e| ApiError::Internal(e.to_string()))?;
             Ok((
                 [
                     (header::CONTENT_TYPE, form.media_type().to_string()),
                     timing,
                 ],
-                Json(body),
+                body,
             )
                 .into_response())
         }
         (AnswerForm::Qgc | AnswerForm::Wpl, Some(origin)) => {
             let i =
                 uav_index(&job.mission, uav.flatten().as_deref()).map_err(ApiError::BadQuery)?;
-            let m = GroundMission::new(&job.mission, &searched.plan, origin, &job.place, i);
-            let (body, ext) = if form == AnswerForm::Qgc {
-                let plan = m.to_qgc(query.firmware.unwrap_or_default());
-                (
-                    serde_json::to_vec_pretty(&plan)
-                        .map_err(|e| ApiError::Internal(e.to_string()))?,
-                    "plan",
-                )
-            } else {
-                (m.to_wpl().into_bytes(), "waypoints")
-            };
-            let disposition = format!(
-                "attachment; filename=\"{}\"",
-                m.file_name(&job.plan_id, ext)
-            );
+            let firmware = query.firmware.unwrap_or_default();
+            let (body, name) = planning::on_cpu(&state, move || {
+                let m = GroundMission::new(&job.mission, &searched.plan, origin, &job.place, i);
+                if form == AnswerForm::Qgc {
+                    serde_json::to_vec_pretty(&m.to_qgc(firmware))
+                        .map(|b| (b, m.file_name(&job.plan_id, "plan")))
+                } else {
+                    Ok((
+                        m.to_wpl().into_bytes(),
+                        m.file_name(&job.plan_id, "waypoints"),
+                    ))
+                }
+            })
+            .await?
+            .map_err(|e| ApiError::Internal(e.to_string()))?;
+            let disposition = format!("attachment; filename=\"{name}\"");
             Ok((
                 [
                     (header::CONTENT_TYPE, form.media_type().to_string()),
