@@ -157,6 +157,10 @@ pub struct TrainConfig {
     /// the paper's setting). A noisy policy can survive to the step cap while its mean
     /// flies off the map, so a low ceiling keeps the noise from growing into that trap.
     pub log_std_max: f32,
+    /// The initial mean of every speed output, in action units (0: mid speed, the
+    /// paper's initialisation; 1: full speed). A policy that starts at full speed has to
+    /// learn where to slow down, instead of learning to speed up from a weak pull.
+    pub init_speed: f32,
     /// Reward function.
     pub reward: RewardKind,
     /// Observation layout.
@@ -230,6 +234,7 @@ impl Default for TrainConfig {
             hidden: vec![64, 64],
             init_log_std: -0.5,
             log_std_max: 0.5,
+            init_speed: 0.0,
             reward: RewardKind::Shaped,
             observation: ObsLayout::Markov,
             action_frame: ActionFrame::Absolute,
@@ -347,6 +352,9 @@ impl TrainConfig {
             || self.init_log_std > self.log_std_max
         {
             p.push("log_std_max must be at least -5 and at least init_log_std");
+        }
+        if !(-1.0..=1.0).contains(&self.init_speed) {
+            p.push("init_speed must lie in [-1, 1]");
         }
         if self.hidden.is_empty() {
             p.push("hidden needs at least one layer");

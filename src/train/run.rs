@@ -202,6 +202,10 @@ impl TrainerState {
             &mut init_rng,
         );
         net.log_std.iter_mut().for_each(|l| *l = cfg.init_log_std);
+        // Speeds are the odd action components.
+        for b in net.mu_head.b.iter_mut().skip(1).step_by(2) {
+            *b = cfg.init_speed;
+        }
         let adam = Adam::new(&net.param_slices());
         Ok(TrainerState {
             obs_stats: RunningStats::new(base.obs_dim()),

@@ -384,6 +384,13 @@ fn schedules_stop_at_their_floors_and_the_noise_at_its_ceiling() {
     c.init_log_std = 0.0;
     c.log_std_max = -1.0;
     assert!(c.validate().unwrap_err().contains("log_std_max"));
+    // The speed outputs start where `init_speed` says, the headings at 0.
+    let st = TrainerState::new(TrainConfig {
+        init_speed: 1.0,
+        ..TrainConfig::default()
+    })
+    .unwrap();
+    assert_eq!(st.net.mu_head.b, vec![0.0, 1.0, 0.0, 1.0]);
     // A trained run never exceeds its ceiling.
     let mut cfg = exit_config();
     cfg.exit.every = 0;
