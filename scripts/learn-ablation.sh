@@ -4,7 +4,8 @@
 # row says so), 3 seeds, STEPS steps (default 1M), JOBS runs at a time (default 2):
 #   1. PPO vs A2C vs TRPO on both scenarios (paper Figs. 8, 10);
 #   2. on fighter-decoy, the recipe with each of its switches undone in turn (Fig. 14
-#      extended), search-guided training added, and the `paper` reward (eq. 22).
+#      extended), search-guided training added, and the `paper` reward (eq. 22), on the
+#      seeds ABL_SEEDS (default 1 2 3).
 # Numbers are the trainer's last in-training evaluation (200 + 200 starts of its own
 # evaluation seed); runs go to runs/learn-abl/, curves and tables to docs/experiments/.
 set -euo pipefail
@@ -58,7 +59,7 @@ PY
 }
 
 list=$(mktemp)
-add() { for seed in 1 2 3; do
+add() { for seed in ${3:-1 2 3}; do
   [ -f "$out/$2/seed$seed/policy.json" ] && continue
   echo "$bin train --config $1 --seed $seed --total-steps $steps --out $out/$2/seed$seed --eval-episodes 0 --quiet" >>"$list"
 done; }
@@ -72,23 +73,28 @@ for sc in fighter-jammer fighter-decoy; do
   add "$cfg" "alg/$sc/trpo"
 done
 sc=fighter-decoy
-add "$(variant $sc recipe "" "$(sed -n '/^\[exit\]/,$p' scripts/learn/$sc.toml)")" "abl/with_exit"
-add "$(variant $sc absolute_markov $'observation = "markov"\naction_frame = "absolute"' "")" "abl/absolute_markov"
-add "$(variant $sc paper_exploration $'init_log_std = -0.5\nlog_std_max = 0.5\nent_coef = 0.01' "")" "abl/paper_exploration"
+add "$(variant $sc recipe "" "$(sed -n '/^\[exit\]/,$p' scripts/learn/$sc.toml)")" "abl/with_exit" "${ABL_SEEDS:-1 2 3}"
+add "$(variant $sc absolute_markov $'observation = "markov"\naction_frame = "absolute"' "")" "abl/absolute_markov" "${ABL_SEEDS:-1 2 3}"
+add "$(variant $sc paper_exploration $'init_log_std = -0.5\nlog_std_max = 0.5\nent_coef = 0.01' "")" "abl/paper_exploration" "${ABL_SEEDS:-1 2 3}"
 set_key "$out/configs/$sc-paper_exploration.toml" tricks entropy true
 cfg=$(variant $sc no_rules "" "")
 set_key "$cfg" rules exact_failure false
 set_key "$cfg" rules stop_unwinnable false
-add "$cfg" "abl/no_rules"
-add "$(variant $sc no_floors $'lr_floor = 0.0\nclip_floor = 0.0' "")" "abl/no_floors"
-add "$(variant $sc mixed_starts $'randomisation = "mixed"' "")" "abl/mixed_starts"
-add "$(variant $sc paper_reward $'reward = "paper"' "")" "abl/paper_reward"
+add "$cfg" "abl/no_rules" "${ABL_SEEDS:-1 2 3}"
+add "$(variant $sc no_floors $'lr_floor = 0.0\nclip_floor = 0.0' "")" "abl/no_floors" "${ABL_SEEDS:-1 2 3}"
+add "$(variant $sc mixed_starts $'randomisation = "mixed"' "")" "abl/mixed_starts" "${ABL_SEEDS:-1 2 3}"
+add "$(variant $sc paper_reward $'reward = "paper"' "")" "abl/paper_reward" "${ABL_SEEDS:-1 2 3}"
 echo "learn-ablation: $(wc -l <"$list") runs, $jobs at a time"
 if [ -n "${DRY:-}" ]; then cat "$list"; rm -f "$list"; exit 0; fi
 xargs -P "$jobs" -I{} sh -c '{} 2>>runs/learn-abl/errors.log' <"$list"
 rm -f "$list"
 
-seeds() { echo "$out/$1/seed1,$out/$1/seed2,$out/$1/seed3"; }
+# The finished seeds of a run group, comma-separated.
+seeds() {
+  local d=() s
+  for s in 1 2 3; do [ -f "$out/$1/seed$s/policy.json" ] && d+=("$out/$1/seed$s"); done
+  (IFS=,; echo "${d[*]}")
+}
 dir_of() { if [ "$1" = base ]; then echo alg/fighter-decoy/ppo; else echo "abl/$1"; fi; }
 for sc in fighter-jammer fighter-decoy; do
   for metric in charts/eval_success_local charts/eval_success_wide; do
@@ -104,7 +110,7 @@ for metric in charts/eval_success_local charts/eval_success_wide; do
   name=$(basename "$metric")
   args=()
   for l in "${labels[@]}"; do args+=(--curve "$l=$(seeds "$(dir_of "$l")")"); done
-  $bin plot --metric "$metric" --title "fighter-decoy, switches undone one at a time: $name" \
+  $bin plot --metric "$metric" --title "fighter-decoy, switches undone one at a time: $name (seeds: ${ABL_SEEDS:-1 2 3})" \
     --out "docs/experiments/learn-ablation-$name" "${args[@]}"
 done
 {
