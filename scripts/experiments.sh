@@ -12,12 +12,10 @@ cd "$root"
 jobs="${JOBS:-2}"
 steps_alg="${STEPS_ALG:-1000000}"
 steps_abl="${STEPS_ABL:-500000}"
-cargo build --release --locked --quiet
+. scripts/lib/runs.sh
 exp=runs/exp
 mkdir -p "$exp/configs" docs/experiments
-# A private copy, so rebuilding while the runs go on cannot swap the binary under them.
-cp target/release/sead-planner "$exp/sead-planner"
-bin=./$exp/sead-planner
+private_bin "$exp"
 
 list=$(mktemp)
 for sc in fighter-jammer fighter-decoy; do
@@ -42,10 +40,9 @@ for variant in all $tricks paper_reward; do
   done
 done
 echo "experiments: $(wc -l <"$list") runs, $jobs at a time"
-xargs -P "$jobs" -I{} sh -c '{} 2>>runs/exp/errors.log' <"$list"
+run_list "$list" "$jobs" runs/exp/errors.log
 rm -f "$list"
 
-seeds() { echo "$1/seed1,$1/seed2,$1/seed3"; }
 for sc in fighter-jammer fighter-decoy; do
   for metric in charts/episodic_return charts/eval_success_local charts/eval_success_wide; do
     name=$(basename "$metric")

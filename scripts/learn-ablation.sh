@@ -13,11 +13,10 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 jobs="${JOBS:-2}"
 steps="${STEPS:-1000000}"
-[ -n "${DRY:-}" ] || cargo build --release --locked --quiet
+. scripts/lib/runs.sh
 out=runs/learn-abl
 mkdir -p "$out/configs" docs/experiments
-[ -n "${DRY:-}" ] || cp target/release/sead-planner "$out/sead-planner"
-bin=./$out/sead-planner
+if [ -n "${DRY:-}" ]; then bin=./$out/sead-planner; else private_bin "$out"; fi
 
 # The recipe without its [exit] section, plus overrides ($3: top-level lines, $4: lines
 # of extra sections).
@@ -86,22 +85,16 @@ add "$(variant $sc mixed_starts $'randomisation = "mixed"' "")" "abl/mixed_start
 add "$(variant $sc paper_reward $'reward = "paper"' "")" "abl/paper_reward" "${ABL_SEEDS:-1 2 3}"
 echo "learn-ablation: $(wc -l <"$list") runs, $jobs at a time"
 if [ -n "${DRY:-}" ]; then cat "$list"; rm -f "$list"; exit 0; fi
-xargs -P "$jobs" -I{} sh -c '{} 2>>runs/learn-abl/errors.log' <"$list"
+run_list "$list" "$jobs" runs/learn-abl/errors.log
 rm -f "$list"
 
-# The finished seeds of a run group, comma-separated.
-seeds() {
-  local d=() s
-  for s in 1 2 3; do [ -f "$out/$1/seed$s/policy.json" ] && d+=("$out/$1/seed$s"); done
-  (IFS=,; echo "${d[*]}")
-}
-dir_of() { if [ "$1" = base ]; then echo alg/fighter-decoy/ppo; else echo "abl/$1"; fi; }
+dir_of() { if [ "$1" = base ]; then echo "$out/alg/fighter-decoy/ppo"; else echo "$out/abl/$1"; fi; }
 for sc in fighter-jammer fighter-decoy; do
   for metric in charts/eval_success_local charts/eval_success_wide; do
     name=$(basename "$metric")
     $bin plot --metric "$metric" --title "$sc, no tactic, new settings: $name (mean ± std, 3 seeds)" \
       --out "docs/experiments/learn-alg-$sc-$name" \
-      --curve "PPO=$(seeds alg/$sc/ppo)" --curve "A2C=$(seeds alg/$sc/a2c)" --curve "TRPO=$(seeds alg/$sc/trpo)"
+      --curve "PPO=$(seeds $out/alg/$sc/ppo)" --curve "A2C=$(seeds $out/alg/$sc/a2c)" --curve "TRPO=$(seeds $out/alg/$sc/trpo)"
   done
 done
 # `base` is the fighter-decoy PPO run of the algorithm comparison.
@@ -117,7 +110,7 @@ done
   for sc in fighter-jammer fighter-decoy; do
     echo "### $sc: algorithms, new settings"
     python3 scripts/summarise-runs.py "docs/experiments/learn-summary-alg-$sc.csv" \
-      "PPO=$(seeds alg/$sc/ppo)" "A2C=$(seeds alg/$sc/a2c)" "TRPO=$(seeds alg/$sc/trpo)"
+      "PPO=$(seeds $out/alg/$sc/ppo)" "A2C=$(seeds $out/alg/$sc/a2c)" "TRPO=$(seeds $out/alg/$sc/trpo)"
   done
   echo "### fighter-decoy: ablation of the new switches"
   args=()

@@ -9,28 +9,27 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 jobs="${JOBS:-2}"
-seeds="${SEEDS:-1 2 3}"
+seed_list="${SEEDS:-1 2 3}"
 # Fresh for issue 12: never used to choose anything.
 final_seed="${FINAL_SEED:-6822243278730035203}"
-cargo build --release --locked --quiet
+. scripts/lib/runs.sh
 out=runs/learn
-mkdir -p "$out" docs/experiments
-cp target/release/sead-planner "$out/sead-planner"
-bin=./$out/sead-planner
+mkdir -p docs/experiments
+private_bin "$out"
 list=$(mktemp)
 for sc in fighter-jammer fighter-decoy; do
-  for seed in $seeds; do
+  for seed in $seed_list; do
     # A finished run is kept (rerun it by deleting its directory).
     [ -f "$out/$sc/seed$seed/policy.json" ] && continue
     echo "$bin train --config scripts/learn/$sc.toml --seed $seed --out $out/$sc/seed$seed --eval-episodes 0 --quiet" >>"$list"
   done
 done
-xargs -P "$jobs" -I{} sh -c '{} 2>>runs/learn/errors.log' <"$list"
+run_list "$list" "$jobs" runs/learn/errors.log
 rm -f "$list"
 csv=docs/experiments/learn-final.csv
 echo "scenario,policy,seed,set,episodes,success_rate,mean_steps,mean_bound,train_wall_s" >"$csv"
 for sc in fighter-jammer fighter-decoy; do
-  for seed in $seeds scripted; do
+  for seed in $seed_list scripted; do
     if [ "$seed" = scripted ]; then
       policy=scripted; wall=
     else
@@ -48,11 +47,10 @@ for s in r['sets']:
   done
 done
 cat "$csv"
-curves() { local c=(); for s in $seeds; do c+=("$out/$1/seed$s"); done; (IFS=,; echo "${c[*]}"); }
 for sc in fighter-jammer fighter-decoy; do
   for metric in charts/eval_success_local charts/eval_success_wide; do
     name=$(basename "$metric")
     $bin plot --metric "$metric" --title "$sc, PPO + search-guided, no tactic: $name (3 seeds)" \
-      --out "docs/experiments/learn-$sc-$name" --curve "recipe=$(curves "$sc")"
+      --out "docs/experiments/learn-$sc-$name" --curve "recipe=$(seeds "$out/$sc")"
   done
 done

@@ -43,10 +43,7 @@ pub fn remaining_steps(scenario: &Scenario, state: &State) -> f64 {
         let to_attack = (d_f - spec.range_km).max(0.0) / v;
         let dist_of = |role: UavRole| {
             state
-                .uavs
-                .iter()
-                .zip(&scenario.uavs)
-                .filter(|(u, s)| u.alive && s.role == role)
+                .live_units(scenario, role)
                 .map(|(u, s)| ((u.pos - sam.pos).norm(), s.range_km))
                 .min_by(|a, b| a.0.total_cmp(&b.0))
         };

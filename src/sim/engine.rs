@@ -70,6 +70,19 @@ pub struct State {
 }
 
 impl State {
+    /// The live UAVs of `role`, each with its spec: the one filter the bound and the
+    /// training rules share.
+    pub fn live_units<'a>(
+        &'a self,
+        scenario: &'a Scenario,
+        role: UavRole,
+    ) -> impl Iterator<Item = (&'a UavState, &'a super::scenario::UavSpec)> + 'a {
+        self.uavs
+            .iter()
+            .zip(&scenario.uavs)
+            .filter(move |(u, s)| u.alive && s.role == role)
+    }
+
     /// The live SAM nearest to `pos` and its distance, km (lowest index on ties);
     /// `None` once every SAM is destroyed. The one definition the tactic, the shaped
     /// reward and the planner's safety margin share.
@@ -332,18 +345,14 @@ fn event(kind: EventKind) -> Event {
 /// y' = v sin φ over dt; one that leaves the map takes no further part.
 fn move_uavs(sc: &Scenario, st: &mut State, action: &[f32], events: &mut Vec<Event>) {
     let l = sc.map_size_km;
-    // Commands first, from the state before anyone moves (a relative frame's bearing).
-    let cmds: Vec<Option<Command>> = (0..st.uavs.len())
-        .map(|i| {
-            st.uavs[i]
-                .alive
-                .then(|| command_for(sc, st, i, action[2 * i], action[2 * i + 1]))
-        })
-        .collect();
-    for (i, (u, cmd)) in st.uavs.iter_mut().zip(cmds).enumerate() {
-        let Some(cmd) = cmd else {
+    for i in 0..st.uavs.len() {
+        if !st.uavs[i].alive {
             continue;
-        };
+        }
+        // A relative frame's reference depends on this UAV's own position (not yet
+        // moved) and on the SAMs (which do not move), so the order of the moves is moot.
+        let cmd = command_for(sc, st, i, action[2 * i], action[2 * i + 1]);
+        let u = &mut st.uavs[i];
         u.pos += cmd.direction() * (cmd.speed_mps * sc.dt_s / 1000.0);
         u.last_command = cmd;
         if u.pos.x < 0.0 || u.pos.x > l || u.pos.y < 0.0 || u.pos.y > l {

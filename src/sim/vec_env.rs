@@ -34,13 +34,7 @@ pub struct TrainingRules {
 /// the SAM's range in the same step, and the SAM fires first (rule 3 before rule 4).
 /// Checked at the end of a step: a SAM whose reload has just ended is ready.
 pub fn unwinnable(scenario: &Scenario, state: &State) -> bool {
-    let live = |role: UavRole| {
-        state
-            .uavs
-            .iter()
-            .zip(&scenario.uavs)
-            .any(|(u, s)| u.alive && s.role == role)
-    };
+    let live = |role: UavRole| state.live_units(scenario, role).next().is_some();
     if live(UavRole::Decoy) {
         return false;
     }
@@ -54,10 +48,7 @@ pub fn unwinnable(scenario: &Scenario, state: &State) -> bool {
         s.alive
             && s.cooldown == 0
             && state
-                .uavs
-                .iter()
-                .zip(&scenario.uavs)
-                .filter(|(u, us)| u.alive && us.role == UavRole::Fighter)
+                .live_units(scenario, UavRole::Fighter)
                 .all(|(_, us)| us.range_km <= reach)
     })
 }

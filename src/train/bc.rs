@@ -10,8 +10,8 @@
 //! The heading loss is periodic, (1 − cos πΔ)/π², because headings ±π are the same
 //! direction: a squared error would average a target of +0.99 and −0.99 into 0, east.
 
-use super::common::{clip_grad_norm, gae, Adam, Rollout};
-use super::grad::{backward, forward};
+use super::common::{gae, supervised_step, Adam, Rollout};
+use super::grad::forward;
 use super::run::{base_scenario, TrainerState};
 use crate::rng::Rng;
 use crate::sim::tactic::scripted_action;
@@ -145,12 +145,13 @@ fn fit(st: &mut TrainerState, data: &Dataset, epochs: usize, adam: &mut Adam, st
                 vl += (err * err) as f64 / m as f64;
                 dv[b] = (cfg.vf_coef as f32) * 2.0 * err / m as f32;
             }
-            let mut g = st.net.zeros_like();
-            backward(&st.net, &tape, &dmu, &dv, &vec![0.0; a_dim], &mut g);
-            clip_grad_norm(&mut g, cfg.max_grad_norm);
-            adam.step(
-                st.net.param_slices_mut(),
-                g.param_slices(),
+            supervised_step(
+                &mut st.net,
+                adam,
+                &tape,
+                &dmu,
+                &dv,
+                cfg.max_grad_norm,
                 cfg.bc_lr.unwrap_or(cfg.lr * 3.0),
             );
             batches += 1.0;

@@ -132,6 +132,25 @@ pub fn clip_grad_norm(grads: &mut ActorCritic, max_norm: f64) -> f64 {
     norm
 }
 
+/// The tail of every supervised update (cloning, search-guided training): the backward
+/// pass of `tape` from the gradients of the policy mean `dmu` and the value `dv` (no
+/// gradient on log σ), clipped to a global norm of `max_norm`, then one Adam step of
+/// size `lr` on `net`.
+pub fn supervised_step(
+    net: &mut ActorCritic,
+    adam: &mut Adam,
+    tape: &Tape,
+    dmu: &[f32],
+    dv: &[f32],
+    max_norm: f64,
+    lr: f64,
+) {
+    let mut g = net.zeros_like();
+    backward(net, tape, dmu, dv, &vec![0.0; net.act_dim], &mut g);
+    clip_grad_norm(&mut g, max_norm);
+    adam.step(net.param_slices_mut(), g.param_slices(), lr);
+}
+
 /// The floor of the policy's log standard deviations.
 pub const LOG_STD_MIN: f32 = -5.0;
 

@@ -18,8 +18,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::bc::imitation_loss;
-use super::common::{clip_grad_norm, Adam};
-use super::grad::{backward, forward};
+use super::common::{supervised_step, Adam};
+use super::grad::forward;
 use super::run::TrainerState;
 use crate::planner::search::{plan_with_search, Prior, SearchMode, SearchOptions};
 use crate::planner::{plan_mission, Cancel};
@@ -119,11 +119,6 @@ impl ExitState {
     /// Labelled transitions held.
     pub fn len(&self, obs_dim: usize) -> usize {
         self.obs.len() / obs_dim.max(1)
-    }
-
-    /// Whether the buffer is empty.
-    pub fn is_empty(&self) -> bool {
-        self.obs.is_empty()
     }
 }
 
@@ -242,18 +237,15 @@ pub fn fit(st: &mut TrainerState) -> Option<f64> {
                 &mut dmu[r],
             );
         }
-        let mut g = st.net.zeros_like();
-        backward(
-            &st.net,
+        supervised_step(
+            &mut st.net,
+            &mut ex.adam,
             &tape,
             &dmu,
             &vec![0.0; m],
-            &vec![0.0; a_dim],
-            &mut g,
+            cfg.max_grad_norm,
+            cfg.exit.lr,
         );
-        clip_grad_norm(&mut g, cfg.max_grad_norm);
-        ex.adam
-            .step(st.net.param_slices_mut(), g.param_slices(), cfg.exit.lr);
         total += loss;
     }
     st.exit = Some(ex);

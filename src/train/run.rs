@@ -117,16 +117,18 @@ pub struct Metrics {
     pub exit_solved: Option<usize>,
     /// `exit/buffer`: labelled transitions held.
     pub exit_buffer: Option<usize>,
+    /// `exit/imitation_loss`: mean loss of this round's supervised steps on the buffer.
+    pub exit_imitation_loss: Option<f64>,
 }
 
-const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,charts/SPS,wall_time_s";
+const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,exit/imitation_loss,charts/SPS,wall_time_s";
 
 impl Metrics {
     fn csv(&self) -> String {
         let o = |x: Option<f64>| x.map(|v| format!("{v:.6}")).unwrap_or_default();
         let u = |x: Option<usize>| x.map(|v| v.to_string()).unwrap_or_default();
         format!(
-            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{},{},{},{:.1},{:.2}",
+            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{},{},{},{},{:.1},{:.2}",
             self.global_step,
             self.round,
             self.policy_loss,
@@ -142,6 +144,7 @@ impl Metrics {
             u(self.exit_searched),
             u(self.exit_solved),
             u(self.exit_buffer),
+            o(self.exit_imitation_loss),
             self.sps,
             self.wall_time_s
         )
@@ -265,12 +268,12 @@ impl TrainerState {
         if cfg.tricks.obs_norm {
             self.obs_stats.update(&rollout.obs);
         }
-        let mut exit_round = None;
+        let (mut exit_round, mut exit_loss) = (None, None);
         if cfg.exit.every > 0 {
             if self.round.is_multiple_of(cfg.exit.every) {
                 exit_round = Some(super::exit::search_round(self)?);
             }
-            super::exit::fit(self);
+            exit_loss = super::exit::fit(self);
         }
         self.round += 1;
         self.global_step += cfg.batch_size() as u64;
@@ -285,6 +288,7 @@ impl TrainerState {
             exit_searched: exit_round.map(|e| e.searched),
             exit_solved: exit_round.map(|e| e.solved),
             exit_buffer,
+            exit_imitation_loss: exit_loss,
             global_step: self.global_step,
             round: self.round,
             policy_loss: stats.policy_loss,

@@ -319,7 +319,19 @@ fn search_guided_training_labels_what_the_search_solves_and_is_deterministic() {
     let best = a.best.as_ref().expect("kept the best evaluated network");
     assert!(best.round == 2 || best.round == 4);
     let metrics = std::fs::read_to_string(d1.path().join("metrics.csv")).unwrap();
-    assert!(metrics.lines().next().unwrap().contains("exit/solved"));
+    let header: Vec<&str> = metrics.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "exit/imitation_loss")
+        .expect("an imitation-loss column");
+    assert!(header.contains(&"exit/solved"));
+    assert!(
+        metrics.lines().skip(1).any(|l| l
+            .split(',')
+            .nth(col)
+            .is_some_and(|v| v.parse::<f64>().is_ok())),
+        "some round ran supervised steps on the buffer"
+    );
 
     let b = train(TrainerState::new(cfg).unwrap(), d2.path(), false).unwrap();
     let bits = |s: &TrainerState| -> Vec<u32> {
