@@ -11,7 +11,8 @@ use crate::planner::robust::{Estimate, Robustness, Uncertainty};
 use crate::planner::search::{SearchMode, SearchReport, Searched};
 use crate::planner::Plan;
 use crate::policy::OnnxPolicy;
-use crate::sim::{Mission, Outcome, Situation};
+use crate::sim::situation::{SamNow, UavNow, Underway};
+use crate::sim::{Mission, Outcome, Scenario, Situation};
 
 /// A name from the vocabulary (a role, an outcome status, an event kind): borrowed
 /// from its one definition when the server writes it, owned when a client's answer is
@@ -90,6 +91,188 @@ impl<'de> Deserialize<'de> for UnitPosition {
 impl From<[f64; 2]> for UnitPosition {
     fn from(p: [f64; 2]) -> Self {
         UnitPosition::Km(p.into())
+    }
+}
+
+/// A mission under way, for re-planning the rest of it (instead of `situation`): the
+/// elapsed time and every unit's state, as the front end knows it now.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "elapsed_s": 80.0,
+    "uavs": [
+        {"position": {"x_km": 52.1, "y_km": 49.8}, "heading_compass_deg": 45.0, "speed_mps": 180.0},
+        {"position": {"x_km": 44.0, "y_km": 41.5}, "heading_compass_deg": 50.0, "speed_mps": 150.0}
+    ],
+    "sams": [{"position": {"x_km": 85.0, "y_km": 78.0}, "cooldown_s": 0.0}]
+}))]
+pub struct MissionStateDto {
+    /// Mission time so far, s: a whole number of steps (`dt_s`, 4 s), below the step cap.
+    #[schema(example = 80.0, minimum = 0.0)]
+    pub elapsed_s: f64,
+    /// Every UAV, in the scenario's order (lost ones too, with `alive: false`).
+    pub uavs: Vec<UavStateDto>,
+    /// Every SAM, in the scenario's order (destroyed ones too).
+    pub sams: Vec<SamStateDto>,
+}
+
+/// One UAV of a mission under way.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct UavStateDto {
+    /// Where it is now, in km or in latitude and longitude.
+    pub position: UnitPosition,
+    /// Heading flown now, compass degrees [0, 360). Give this or `heading_math_rad`;
+    /// needed for a live UAV of a scenario with flight limits (it turns from there).
+    #[schema(example = 45.0)]
+    pub heading_compass_deg: Option<f64>,
+    /// Heading flown now, math radians (counter-clockwise from east): what the plan's
+    /// decisions report, so that a state read off a plan re-plans exactly.
+    pub heading_math_rad: Option<f64>,
+    /// Speed flown now, m/s; needed for a live UAV of a scenario with flight limits.
+    #[schema(example = 180.0, minimum = 0.0)]
+    pub speed_mps: Option<f64>,
+    /// Not destroyed (default true). A lost fighter or jammer has failed the mission.
+    pub alive: Option<bool>,
+}
+
+/// One SAM of a mission under way.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SamStateDto {
+    /// Where it is now (perhaps found elsewhere than planned).
+    pub position: UnitPosition,
+    /// Not destroyed (default true).
+    pub alive: Option<bool>,
+    /// Its re-engagement timer, s: it cannot fire for this long (a whole number of
+    /// steps, at most the scenario's re-engagement time; default 0, ready).
+    #[schema(example = 0.0, minimum = 0.0)]
+    pub cooldown_s: Option<f64>,
+}
+
+/// A whole number of steps of `dt_s` in `t_s`, or why not.
+fn whole_steps(t_s: f64, dt_s: f64) -> Result<u32, String> {
+    let k = (t_s / dt_s).round();
+    if !(t_s >= 0.0) || (k * dt_s - t_s).abs() > 1e-6 * t_s.max(1.0) || k > u32::MAX as f64 {
+        return Err(format!(
+            "must be a whole number of {dt_s} s steps, at least 0 (got {t_s})"
+        ));
+    }
+    Ok(k as u32)
+}
+
+impl MissionStateDto {
+    /// The positions as a situation on the wire (converted like a start's).
+    fn positions(&self) -> SituationDto {
+        SituationDto {
+            uavs: self.uavs.iter().map(|u| u.position).collect(),
+            sams: self.sams.iter().map(|s| s.position).collect(),
+        }
+    }
+
+    /// The same state with every position in map km (the canonical form).
+    pub fn in_km(&self, s: &Situation) -> MissionStateDto {
+        let mut out = self.clone();
+        for (u, p) in out.uavs.iter_mut().zip(&s.uavs) {
+            u.position = (*p).into();
+        }
+        for (m, p) in out.sams.iter_mut().zip(&s.sams) {
+            m.position = (*p).into();
+        }
+        out
+    }
+
+    /// The mission under way in the domain's terms, with the origin that places it (as
+    /// [`SituationDto::to_map`]); errors name the field as the client wrote it
+    /// (`uavs[0].position.lat_deg`, `uavs[1].heading_compass_deg`).
+    pub fn to_underway(
+        &self,
+        origin: Option<GeoOrigin>,
+        scenario: &Scenario,
+    ) -> Result<(Underway, Option<GeoOrigin>), FieldErrors> {
+        let mut errors = FieldErrors::new();
+        let placed = self
+            .positions()
+            .to_map(origin, scenario.map_size_km)
+            .map_err(|e| {
+                let (o, units): (Vec<_>, Vec<_>) = e.into_iter().partition(|f| f.field == "origin");
+                errors.extend(FieldErrors::from_iter(o));
+                errors.extend(FieldErrors::from_iter(units.into_iter().map(|mut f| {
+                    // `uavs[0]…` is `uavs[0].position…` here.
+                    if let Some(end) = f.field.find(']') {
+                        f.field.insert_str(end + 1, ".position");
+                    }
+                    f
+                })));
+            })
+            .ok();
+        let dt = scenario.dt_s;
+        let step = whole_steps(self.elapsed_s, dt)
+            .map_err(|m| errors.push("elapsed_s", m))
+            .unwrap_or(0);
+        let limited = scenario.flight.is_some();
+        let uavs: Vec<UavNow> = (self.uavs.iter().enumerate())
+            .map(|(i, u)| {
+                let f = format!("uavs[{i}]");
+                let alive = u.alive.unwrap_or(true);
+                let heading_rad = match (u.heading_compass_deg, u.heading_math_rad) {
+                    (Some(_), Some(_)) => {
+                        errors.push(
+                            format!("{f}.heading_compass_deg"),
+                            "give heading_compass_deg or heading_math_rad, not both",
+                        );
+                        0.0
+                    }
+                    (Some(c), None) => crate::sim::action::wrap_pi((90.0 - c).to_radians()),
+                    (None, Some(r)) => r,
+                    (None, None) => {
+                        if limited && alive {
+                            errors.push(
+                                format!("{f}.heading_compass_deg"),
+                                "a live UAV under flight limits needs its heading \
+                                 (heading_compass_deg or heading_math_rad)",
+                            );
+                        }
+                        0.0
+                    }
+                };
+                let speed_mps = u.speed_mps.unwrap_or_else(|| {
+                    if limited && alive {
+                        errors.push(
+                            format!("{f}.speed_mps"),
+                            "a live UAV under flight limits needs its speed",
+                        );
+                    }
+                    0.0
+                });
+                UavNow {
+                    pos: [0.0; 2],
+                    heading_rad,
+                    speed_mps,
+                    alive,
+                }
+            })
+            .collect();
+        let sams: Vec<SamNow> = (self.sams.iter().enumerate())
+            .map(|(j, s)| SamNow {
+                pos: [0.0; 2],
+                alive: s.alive.unwrap_or(true),
+                cooldown_steps: whole_steps(s.cooldown_s.unwrap_or(0.0), dt)
+                    .map_err(|m| errors.push(format!("sams[{j}].cooldown_s"), m))
+                    .unwrap_or(0),
+            })
+            .collect();
+        let Some((situation, origin)) = placed else {
+            return Err(errors);
+        };
+        let mut now = Underway { step, uavs, sams };
+        for (u, p) in now.uavs.iter_mut().zip(&situation.uavs) {
+            u.pos = *p;
+        }
+        for (s, p) in now.sams.iter_mut().zip(&situation.sams) {
+            s.pos = *p;
+        }
+        errors.or_ok((now, origin))
     }
 }
 
@@ -292,8 +475,11 @@ pub struct PlanRequest {
     /// Model name; default: the default model of the scenario.
     #[schema(example = "fighter-jammer")]
     pub model: Option<String>,
-    /// Where the units start.
-    pub situation: SituationDto,
+    /// Where the units start (a plan from t = 0). Give this or `state`.
+    pub situation: Option<SituationDto>,
+    /// A mission under way: the plan is the rest of it, from this state (re-planning).
+    /// Give this or `situation`.
+    pub state: Option<MissionStateDto>,
     /// Step cap (default the scenario's 1000; at most the server's limit).
     #[schema(example = 1000, minimum = 1)]
     pub max_steps: Option<u32>,
@@ -405,7 +591,8 @@ impl PlanRequest {
         PlanRequest {
             scenario: Some(scenario.to_string()),
             model: None,
-            situation: situation.into(),
+            situation: Some(situation.into()),
+            state: None,
             max_steps: None,
             deterministic: None,
             seed: None,
@@ -682,12 +869,16 @@ pub struct PlanResponse {
     pub deterministic: bool,
     /// How it ended.
     pub outcome: OutcomeDto,
-    /// Steps simulated.
+    /// The step the mission ended at (counted from t = 0, also for a re-plan).
     pub steps: u32,
     /// Seconds per step.
     pub dt_s: f64,
-    /// Mission time, s.
+    /// Mission time at the end, s (from t = 0, also for a re-plan).
     pub mission_time_s: f64,
+    /// Mission time this plan starts at, s: 0, or a re-plan's `state.elapsed_s` (its
+    /// decisions, trajectory and events go on from there).
+    #[serde(default)]
+    pub start_s: f64,
     /// The origin that places the map on the Earth: the request's, or the default
     /// chosen for units given in degrees. Absent without either.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -917,6 +1108,7 @@ impl PlanResponse {
             steps: plan.steps,
             dt_s: plan.dt_s,
             mission_time_s: plan.mission_time_s,
+            start_s: plan.time_at(0),
             origin: place.origin.map(Into::into),
             start_time: place.time(0.0),
             decisions: keep(AnswerPart::Decisions).then(|| decisions(plan, &roles, place)),

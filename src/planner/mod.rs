@@ -96,7 +96,7 @@ impl Controller for Replay {
     fn act(&self, env: &Env, _obs: &[f32]) -> Result<Vec<f32>, PlanError> {
         Ok(self
             .0
-            .get(env.state().step as usize)
+            .get(env.episode_step() as usize)
             .cloned()
             .unwrap_or_else(|| vec![0.0; env.scenario().act_dim()]))
     }
@@ -115,8 +115,8 @@ pub struct Offset<'a> {
 impl Controller for Offset<'_> {
     fn act(&self, env: &Env, obs: &[f32]) -> Result<Vec<f32>, PlanError> {
         let mut a = self.inner.act(env, obs)?;
-        if let Some(d) = self.offsets.get(env.state().step as usize) {
-            crate::sim::action::add_offset(&mut a, d);
+        if let Some(d) = self.offsets.get(env.episode_step() as usize) {
+            crate::sim::action::add_offset(env.scenario().action_frame, &mut a, d);
         }
         Ok(a)
     }
@@ -224,7 +224,10 @@ pub struct Decision {
 pub struct Plan {
     /// How the rollout ended.
     pub outcome: Outcome,
-    /// Steps simulated.
+    /// The step it started from: 0, or the step of the mission under way it re-plans.
+    pub start_step: u32,
+    /// The step it ended at (steps simulated since t = 0, counting the mission's own
+    /// steps before a re-plan).
     pub steps: u32,
     /// Seconds per step (the scenario's).
     pub dt_s: f64,
@@ -235,24 +238,24 @@ pub struct Plan {
     /// The raw action of every step, as the environment took it (the decisions are
     /// its meaning): what flies the plan again, exactly.
     pub actions: Vec<Vec<f32>>,
-    /// Per UAV, its position at t = 0 and after every step while alive, km: point `k`
-    /// is the position at [`Plan::time_at`]`(k)`.
+    /// Per UAV, its position at the start and after every step while alive, km: point
+    /// `k` is the position at [`Plan::time_at`]`(k)`.
     pub tracks: Vec<Vec<[f64; 2]>>,
     /// Every event with its time.
     pub events: Vec<Event>,
 }
 
 impl Plan {
-    /// Mission time after `k` steps, s: the time of track point `k`.
+    /// Mission time after `k` steps of this plan, s: the time of track point `k`.
     pub fn time_at(&self, k: usize) -> f64 {
-        k as f64 * self.dt_s
+        (self.start_step as usize + k) as f64 * self.dt_s
     }
 
-    /// Where UAV `uav` was after `step` steps (its last position if it was lost or
-    /// left the map earlier), km.
+    /// Where UAV `uav` was after mission step `step` (its last position if it was lost
+    /// or left the map earlier, its first if `step` is before the plan), km.
     pub fn position(&self, uav: usize, step: u32) -> [f64; 2] {
         let t = &self.tracks[uav];
-        t[(step as usize).min(t.len() - 1)]
+        t[(step.saturating_sub(self.start_step) as usize).min(t.len() - 1)]
     }
 }
 

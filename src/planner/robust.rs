@@ -107,8 +107,25 @@ pub fn sample_starts(mission: &Mission, u: &Uncertainty) -> Vec<(Env, Vec<f32>)>
                     .map(|p| shift(p, u.uav_pos_std_km, &mut rng))
                     .collect(),
             };
-            let (env, obs, _) = Env::start_at(mission.scenario(), &truth);
-            (env, obs)
+            match mission.resumed() {
+                None => {
+                    let (env, obs, _) = Env::start_at(mission.scenario(), &truth);
+                    (env, obs)
+                }
+                // A mission under way: the same state with the units displaced.
+                Some(state) => {
+                    let mut st = state.clone();
+                    for (u, p) in st.uavs.iter_mut().zip(&truth.uavs) {
+                        u.pos = (*p).into();
+                    }
+                    for (s, p) in st.sams.iter_mut().zip(&truth.sams) {
+                        s.pos = (*p).into();
+                    }
+                    let (mut env, _, _) = Env::start_at(mission.scenario(), &truth);
+                    let obs = env.resume(st).expect("the counts are the mission's");
+                    (env, obs)
+                }
+            }
         })
         .collect()
 }

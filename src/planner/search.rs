@@ -31,7 +31,7 @@
 use std::time::{Duration, Instant};
 
 use crate::rng::Rng;
-use crate::sim::action::add_offset;
+use crate::sim::action::{add_offset, ActionFrame};
 use crate::sim::{Env, Mission, Outcome};
 
 use super::batch::{Horizon, Summary};
@@ -259,6 +259,8 @@ struct Sampler {
     offsets: Vec<Vec<Vec<f32>>>,
     /// Candidate 0 flies the controller unchanged.
     keep_first: bool,
+    /// How an offset is added (a heading wraps, a turn does not).
+    frame: ActionFrame,
 }
 
 impl Perturb for Sampler {
@@ -275,7 +277,7 @@ impl Perturb for Sampler {
                 *dj = self.dist.mean[t][j] + spread * self.dist.std[t][j] * *e;
             }
         }
-        add_offset(action, &d);
+        add_offset(self.frame, action, &d);
         self.offsets[i].push(d);
     }
 }
@@ -555,6 +557,7 @@ impl SearchJob {
                 noise: vec![vec![0.0; sc.act_dim()]; k],
                 offsets: vec![Vec::new(); k],
                 keep_first: cem.it == 0 && cem.opts.prior != Prior::None,
+                frame: sc.action_frame,
             };
             let starts = (0..k)
                 .map(|_| {

@@ -13,7 +13,7 @@
 //! recorded plan, zeros) computes them itself and needs no rows.
 
 use crate::rng::Rng;
-use crate::sim::action::add_offset;
+use crate::sim::action::{add_offset, ActionFrame};
 use crate::sim::bound::remaining_steps;
 use crate::sim::{Env, Mission, Outcome};
 
@@ -98,12 +98,12 @@ pub enum Post {
 }
 
 impl Post {
-    fn apply(&mut self, step: u32, action: &mut [f32]) {
+    fn apply(&mut self, frame: ActionFrame, step: u32, action: &mut [f32]) {
         match self {
             Post::None => {}
             Post::Offsets(offsets) => {
                 if let Some(d) = offsets.get(step as usize) {
-                    add_offset(action, d);
+                    add_offset(frame, action, d);
                 }
             }
             Post::Noise { std, rng } => {
@@ -127,6 +127,7 @@ pub struct Rollout {
     decisions: Vec<Decision>,
     actions: Vec<Vec<f32>>,
     plan: Option<Plan>,
+    start_step: u32,
 }
 
 impl Rollout {
@@ -144,6 +145,7 @@ impl Rollout {
             decisions: Vec::new(),
             actions: Vec::new(),
             plan: None,
+            start_step: mission.start_step(),
         }
     }
 
@@ -166,7 +168,8 @@ impl Rollout {
         let scenario = self.env.scenario();
         let dt = scenario.dt_s;
         let n = scenario.uavs.len();
-        self.post.apply(self.env.state().step, &mut action);
+        self.post
+            .apply(scenario.action_frame, self.env.episode_step(), &mut action);
         let alive: Vec<bool> = self.env.state().uavs.iter().map(|u| u.alive).collect();
         let t_start_s = self.env.state().step as f64 * dt;
         let r = self.env.step(&action)?;
@@ -198,6 +201,7 @@ impl Rollout {
         if let Some(outcome) = r.info.outcome {
             self.plan = Some(Plan {
                 outcome,
+                start_step: self.start_step,
                 steps: r.info.step,
                 dt_s: dt,
                 mission_time_s: r.info.step as f64 * dt,

@@ -67,7 +67,7 @@ pub fn action_layout(scenario: &Scenario) -> String {
         .flat_map(|u| {
             [
                 format!("{}.{}", u.role.as_str(), frame.heading_name()),
-                format!("{}.speed", u.role.as_str()),
+                format!("{}.{}", u.role.as_str(), frame.speed_name()),
             ]
         })
         .collect();
@@ -95,7 +95,7 @@ pub enum ContractError {
     UnknownContract(String),
     /// The observation layout (or its version) is unknown.
     #[error(
-        "observation layout `{name}` version {version} is unknown (known: paper v1, markov v1, ego v1)"
+        "observation layout `{name}` version {version} is unknown (known: paper v1, markov v1, ego v1, ego_flight v1)"
     )]
     UnknownLayout {
         /// Layout name.
@@ -104,7 +104,7 @@ pub enum ContractError {
         version: u32,
     },
     /// The scenario is not a built-in one.
-    #[error("scenario `{0}` is unknown (known: fighter-jammer, fighter-decoy)")]
+    #[error("scenario `{0}` is unknown (known: {known})", known = crate::sim::scenario::SCENARIO_NAMES.join(", "))]
     UnknownScenario(String),
     /// A dimension disagrees with what the layout and scenario imply.
     #[error("{what} is {found}, but layout `{layout}` on scenario `{scenario}` needs {expected}")]
@@ -123,7 +123,8 @@ pub enum ContractError {
     /// The action layout's version tag is not one this build knows.
     #[error(
         "action layout `{0}` has an unknown version (known: v1, headings in the map's frame; \
-         v2, headings relative to the bearing to the nearest live SAM)"
+         v2, headings relative to the bearing to the nearest live SAM; v3, turns and speed \
+         changes within fixed-wing flight limits)"
     )]
     UnknownActionLayout(String),
     /// The action layout differs from the scenario's.

@@ -98,18 +98,50 @@ impl PlanJob {
         // Units in degrees become map km here, once; an origin they imply is the
         // plan's origin from now on.
         let mut origin = origin;
-        let mission = match req.situation.to_map(origin, scenario.map_size_km) {
-            Ok((situation, o)) => {
-                origin = o;
-                Mission::new(scenario, situation)
-                    .map_err(|e| errors.extend(e.under("situation")))
-                    .ok()
+        // The default origin's failure belongs to `origin`, the rest to the units.
+        let mut misplaced = |e: FieldErrors, under: &str| {
+            let (o, units): (Vec<_>, Vec<_>) = e.into_iter().partition(|f| f.field == "origin");
+            errors.extend(FieldErrors::from_iter(o));
+            errors.extend(FieldErrors::from_iter(units).under(under));
+        };
+        let mission = match (&req.situation, &req.state) {
+            (Some(situation), None) => match situation.to_map(origin, scenario.map_size_km) {
+                Ok((situation, o)) => {
+                    origin = o;
+                    Mission::new(scenario, situation)
+                        .map_err(|e| misplaced(e, "situation"))
+                        .ok()
+                }
+                Err(e) => {
+                    misplaced(e, "situation");
+                    None
+                }
+            },
+            (None, Some(state)) => match state.to_underway(origin, &scenario) {
+                Ok((now, o)) => {
+                    origin = o;
+                    Mission::resume(scenario, &now)
+                        .map_err(|e| misplaced(e, "state"))
+                        .ok()
+                }
+                Err(e) => {
+                    misplaced(e, "state");
+                    None
+                }
+            },
+            (Some(_), Some(_)) => {
+                errors.push(
+                    "state",
+                    "give `situation` (a plan from t = 0) or `state` (the rest of a mission \
+                     under way), not both",
+                );
+                None
             }
-            Err(e) => {
-                // The default origin's failure belongs to `origin`, the rest to the units.
-                let (o, units): (Vec<_>, Vec<_>) = e.into_iter().partition(|f| f.field == "origin");
-                errors.extend(FieldErrors::from_iter(o));
-                errors.extend(FieldErrors::from_iter(units).under("situation"));
+            (None, None) => {
+                errors.push(
+                    "situation",
+                    "give `situation` (where the units start) or `state` (a mission under way)",
+                );
                 None
             }
         };
@@ -126,7 +158,11 @@ impl PlanJob {
         // The id of a plan asked in degrees is the id of the same plan asked in the km
         // they convert to, with the origin that converts them: one plan, one id.
         let mut canonical = req.clone();
-        canonical.situation = SituationDto::from(mission.situation());
+        if let Some(state) = &req.state {
+            canonical.state = Some(state.in_km(mission.situation()));
+        } else {
+            canonical.situation = Some(SituationDto::from(mission.situation()));
+        }
         canonical.origin = origin.map(Into::into);
         canonical.start_time = start.map(|t| t.at(0.0));
         let plan_id = plan_id(&canonical, policy.sha256());

@@ -8,6 +8,11 @@
 //!   the UAV to its nearest live SAM, φ = β + π·a: a = 0 flies straight at the SAM
 //!   from wherever the UAV is, so experience from one bearing carries over to every
 //!   other (the fix for `wide` starts of issue 12).
+//! * `turn` (layout `v3`) — for scenarios with fixed-wing flight limits
+//!   ([`super::scenario::FlightLimits`]): per UAV a speed change a_v and a turn a_φ,
+//!   each in [-1, 1]. The new speed is v₁ = clamp(v₀ + a_v·A·dt, v_min, v_max); the
+//!   step is flown at the mean speed v̄ = (v₀ + v₁)/2, and the heading turns by
+//!   a_φ·(g·tan(bank)/v̄)·dt. Every output therefore commands a flyable step.
 
 use std::f64::consts::PI;
 
@@ -26,17 +31,25 @@ pub enum ActionFrame {
     Absolute,
     /// Relative to the bearing to the UAV's nearest live SAM (action layout `v2`).
     SamRelative,
+    /// A turn and a speed change from the UAV's current heading and speed, scaled to
+    /// the scenario's flight limits (action layout `v3`).
+    Turn,
 }
 
 impl ActionFrame {
     /// Every frame.
-    pub const ALL: [ActionFrame; 2] = [ActionFrame::Absolute, ActionFrame::SamRelative];
+    pub const ALL: [ActionFrame; 3] = [
+        ActionFrame::Absolute,
+        ActionFrame::SamRelative,
+        ActionFrame::Turn,
+    ];
 
     /// The frame's name in configurations.
     pub fn as_str(self) -> &'static str {
         match self {
             ActionFrame::Absolute => "absolute",
             ActionFrame::SamRelative => "sam_relative",
+            ActionFrame::Turn => "turn",
         }
     }
 
@@ -45,6 +58,7 @@ impl ActionFrame {
         match self {
             ActionFrame::Absolute => "v1",
             ActionFrame::SamRelative => "v2",
+            ActionFrame::Turn => "v3",
         }
     }
 
@@ -53,6 +67,15 @@ impl ActionFrame {
         match self {
             ActionFrame::Absolute => "heading",
             ActionFrame::SamRelative => "heading_to_sam",
+            ActionFrame::Turn => "turn",
+        }
+    }
+
+    /// The name of a UAV's speed output in the action layout.
+    pub fn speed_name(self) -> &'static str {
+        match self {
+            ActionFrame::Absolute | ActionFrame::SamRelative => "speed",
+            ActionFrame::Turn => "speed_change",
         }
     }
 
@@ -66,10 +89,11 @@ impl ActionFrame {
 
     /// The heading, rad, that a heading output of 0 means for UAV `uav` in `state`:
     /// 0 (east) in the absolute frame, the bearing to its nearest live SAM in the
-    /// relative one (0 once no SAM lives).
+    /// relative one (0 once no SAM lives), the current heading in the turn frame.
     pub fn reference_rad(self, state: &State, uav: usize) -> f64 {
         match self {
             ActionFrame::Absolute => 0.0,
+            ActionFrame::Turn => state.uavs[uav].last_command.heading_rad,
             ActionFrame::SamRelative => {
                 let p = state.uavs[uav].pos;
                 state
@@ -95,6 +119,21 @@ pub fn command_for(
     a_speed: f32,
 ) -> Command {
     let spec = &scenario.uavs[uav];
+    if let (ActionFrame::Turn, Some(f)) = (scenario.action_frame, &scenario.flight) {
+        let now = state.uavs[uav].last_command;
+        let speed_mps = f.speed_after(
+            now.speed_mps,
+            sanitise(a_speed),
+            spec.max_speed_mps,
+            scenario.dt_s,
+        );
+        let mean = 0.5 * (now.speed_mps + speed_mps);
+        let turn = sanitise(a_heading) * f.max_turn_per_step(mean, scenario.dt_s);
+        return Command {
+            heading_rad: wrap_pi(now.heading_rad + turn),
+            speed_mps,
+        };
+    }
     let mut c = map_action(
         a_heading,
         a_speed,
@@ -118,6 +157,17 @@ pub fn action_for(
     speed_mps: f64,
 ) -> [f32; 2] {
     let spec = &scenario.uavs[uav];
+    if let (ActionFrame::Turn, Some(f)) = (scenario.action_frame, &scenario.flight) {
+        // The speed first (the turn limit depends on it), then as much of the turn as
+        // the limit allows, the short way round.
+        let now = state.uavs[uav].last_command;
+        let step = f.max_accel_mps2 * scenario.dt_s;
+        let a_speed = ((speed_mps - now.speed_mps) / step).clamp(-1.0, 1.0);
+        let v1 = f.speed_after(now.speed_mps, a_speed, spec.max_speed_mps, scenario.dt_s);
+        let max_turn = f.max_turn_per_step(0.5 * (now.speed_mps + v1), scenario.dt_s);
+        let a_turn = (wrap_pi(heading_rad - now.heading_rad) / max_turn).clamp(-1.0, 1.0);
+        return [a_turn as f32, a_speed as f32];
+    }
     let h = heading_rad - scenario.action_frame.reference_rad(state, uav);
     command_to_action(h, speed_mps, spec.max_speed_mps, scenario.min_speed_frac)
 }
@@ -193,13 +243,15 @@ pub fn map_action(
     }
 }
 
-/// Adds `offset` to a scenario's action vector (heading, speed per UAV): the headings
-/// wrap around (heading is an angle: π·(a + 2) is π·a), the speeds are left to the
-/// environment's clamp. The one way search offsets actions, so a replay adds them alike.
-pub fn add_offset(action: &mut [f32], offset: &[f32]) {
+/// Adds `offset` to a scenario's action vector (heading, speed per UAV): a heading
+/// wraps around (heading is an angle: π·(a + 2) is π·a), a turn and the speeds are left
+/// to the environment's clamp (a turn past the limit is the limit). The one way search
+/// offsets actions, so a replay adds them alike.
+pub fn add_offset(frame: ActionFrame, action: &mut [f32], offset: &[f32]) {
+    let wraps = frame != ActionFrame::Turn;
     for (k, (a, d)) in action.iter_mut().zip(offset).enumerate() {
         *a += d;
-        if k % 2 == 0 && a.is_finite() {
+        if wraps && k % 2 == 0 && a.is_finite() {
             *a = (*a + 1.0).rem_euclid(2.0) - 1.0;
         }
     }

@@ -30,7 +30,10 @@ pub struct UavState {
     pub alive: bool,
     /// Left the map (then also not alive).
     pub left_map: bool,
-    /// The last command flown (zero speed before the first step).
+    /// The last command flown: the heading and speed the UAV flies now (zero speed
+    /// before the first step of an unlimited scenario; under flight limits the start's
+    /// heading toward the nearest SAM at the start speed, and what the next turn and
+    /// speed change start from).
     pub last_command: Command,
 }
 
@@ -151,6 +154,10 @@ pub struct Env {
     /// Shaping potential of the current state (cached for the shaped reward).
     potential: f64,
     done: bool,
+    /// The step the episode began at: 0 from a start, the state's step when resumed
+    /// mid-mission (so that a plan's step-indexed offsets count from its own start).
+    #[serde(default)]
+    started_at: u32,
 }
 
 impl Env {
@@ -164,9 +171,26 @@ impl Env {
     /// An environment started at a checked mission: nothing left to validate.
     pub fn start(mission: &Mission) -> (Env, Vec<f32>, Info) {
         let mut env = Env::at(mission.scenario().clone(), mission.situation());
-        let info = env.begin(mission.situation());
+        let info = match mission.resumed() {
+            None => env.begin(mission.situation()),
+            Some(state) => {
+                env.resume_checked(state.clone());
+                Info {
+                    step: state.step,
+                    ..Info::default()
+                }
+            }
+        };
         let obs = env.observe();
         (env, obs, info)
+    }
+
+    /// Takes `state` as the current one (its counts fit the scenario).
+    fn resume_checked(&mut self, state: State) {
+        self.started_at = state.step;
+        self.state = state;
+        self.potential = potential(&self.scenario, &self.state);
+        self.done = false;
     }
 
     /// An environment started at `situation` without the start's check: for
@@ -180,13 +204,14 @@ impl Env {
     }
 
     fn at(scenario: Scenario, situation: &Situation) -> Env {
-        let state = initial_state(situation);
+        let state = initial_state(&scenario, situation);
         let mut env = Env {
             scenario,
             state,
             rng: Rng::seed_from_u64(0),
             potential: 0.0,
             done: false,
+            started_at: 0,
         };
         env.potential = potential(&env.scenario, &env.state);
         env
@@ -200,6 +225,11 @@ impl Env {
     /// The current state.
     pub fn state(&self) -> &State {
         &self.state
+    }
+
+    /// Steps taken since the episode began (its start or the state it resumed from).
+    pub fn episode_step(&self) -> u32 {
+        self.state.step - self.started_at
     }
 
     /// Whether the episode has ended (terminated or truncated).
@@ -241,14 +271,13 @@ impl Env {
             e.push("state", "unit counts do not match the scenario");
             return Err(EnvError::Situation(e));
         }
-        self.state = state;
-        self.potential = potential(&self.scenario, &self.state);
-        self.done = false;
+        self.resume_checked(state);
         Ok(self.observe())
     }
 
     fn begin(&mut self, situation: &Situation) -> Info {
-        self.state = initial_state(situation);
+        self.state = initial_state(&self.scenario, situation);
+        self.started_at = 0;
         // Jamming at t = 0, so that the first observation already says it; its events
         // carry step 0.
         let mut events = Vec::new();
@@ -342,7 +371,9 @@ fn event(kind: EventKind) -> Event {
 }
 
 /// Rule 1, kinematics (eq. 12): every live UAV flies its command, x' = v cos φ,
-/// y' = v sin φ over dt; one that leaves the map takes no further part.
+/// y' = v sin φ over dt; one that leaves the map takes no further part. Under flight
+/// limits the step is a circular arc instead: the heading turns steadily from the old
+/// to the new one at the step's mean speed (see [`arc`]).
 fn move_uavs(sc: &Scenario, st: &mut State, action: &[f32], events: &mut Vec<Event>) {
     let l = sc.map_size_km;
     for i in 0..st.uavs.len() {
@@ -353,7 +384,10 @@ fn move_uavs(sc: &Scenario, st: &mut State, action: &[f32], events: &mut Vec<Eve
         // moved) and on the SAMs (which do not move), so the order of the moves is moot.
         let cmd = command_for(sc, st, i, action[2 * i], action[2 * i + 1]);
         let u = &mut st.uavs[i];
-        u.pos += cmd.direction() * (cmd.speed_mps * sc.dt_s / 1000.0);
+        u.pos += match sc.flight {
+            None => cmd.direction() * (cmd.speed_mps * sc.dt_s / 1000.0),
+            Some(_) => arc(u.last_command, cmd, sc.dt_s),
+        };
         u.last_command = cmd;
         if u.pos.x < 0.0 || u.pos.x > l || u.pos.y < 0.0 || u.pos.y > l {
             u.alive = false;
@@ -361,6 +395,28 @@ fn move_uavs(sc: &Scenario, st: &mut State, action: &[f32], events: &mut Vec<Eve
             events.push(event(EventKind::LeftMap { uav: i }));
         }
     }
+}
+
+/// The displacement, km, of a step flown from `from` to `to` over `dt_s`: a circular
+/// arc at a steady turn rate and the mean speed v̄ (the speed changes steadily, so the
+/// distance flown is v̄·dt). The chord of an arc of length s turning by Δ is
+/// s·sinc(Δ/2) along the mean heading.
+pub fn arc(from: Command, to: Command, dt_s: f64) -> Vector2<f64> {
+    let turn = super::action::wrap_pi(to.heading_rad - from.heading_rad);
+    let s_km = 0.5 * (from.speed_mps + to.speed_mps) * dt_s / 1000.0;
+    let half = 0.5 * turn;
+    let sinc = if half.abs() < 1e-4 {
+        1.0 - half * half / 6.0
+    } else {
+        half.sin() / half
+    };
+    let mid = from.heading_rad + half;
+    Vector2::new(mid.cos(), mid.sin()) * (s_km * sinc)
+}
+
+/// Rule 2 without its events, for a state put together mid-mission.
+pub(crate) fn update_jamming_quietly(sc: &Scenario, st: &mut State) {
+    update_jamming(sc, st, &mut Vec::new());
 }
 
 /// Rule 2, jamming: a live SAM is jammed while a live jammer is within its jam range.
@@ -459,20 +515,44 @@ fn outcome(sc: &Scenario, st: &State, shot_down: Option<Failure>) -> Option<Outc
     }
 }
 
-fn initial_state(situation: &Situation) -> State {
+/// The state at t = 0. Under flight limits every UAV is already flying, toward its
+/// nearest SAM at the start speed; otherwise it has flown nothing yet.
+fn initial_state(sc: &Scenario, situation: &Situation) -> State {
+    let sams: Vec<Vector2<f64>> = situation
+        .sams
+        .iter()
+        .map(|p| Vector2::new(p[0], p[1]))
+        .collect();
+    let start = |pos: Vector2<f64>| match &sc.flight {
+        None => Command {
+            heading_rad: 0.0,
+            speed_mps: 0.0,
+        },
+        Some(f) => {
+            let to = sams
+                .iter()
+                .map(|s| s - pos)
+                .min_by(|a, b| a.norm().total_cmp(&b.norm()))
+                .unwrap_or_else(|| Vector2::new(1.0, 0.0));
+            Command {
+                heading_rad: super::action::wrap_pi(to.y.atan2(to.x)),
+                speed_mps: f.start_speed_mps,
+            }
+        }
+    };
     State {
         step: 0,
         uavs: situation
             .uavs
             .iter()
-            .map(|p| UavState {
-                pos: Vector2::new(p[0], p[1]),
-                alive: true,
-                left_map: false,
-                last_command: Command {
-                    heading_rad: 0.0,
-                    speed_mps: 0.0,
-                },
+            .map(|p| {
+                let pos = Vector2::new(p[0], p[1]);
+                UavState {
+                    pos,
+                    alive: true,
+                    left_map: false,
+                    last_command: start(pos),
+                }
             })
             .collect(),
         sams: situation

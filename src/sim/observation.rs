@@ -15,6 +15,11 @@
 //!   cosine and sine of the angle, at the SAM, from this UAV's bearing to the other's.
 //!   Per SAM: alive, jammed, cooldown/reengage_steps, current range/L, range/L, jammed
 //!   range/L. Meant for the `sam_relative` action frame ([`super::action`]).
+//! * `ego_flight` v1 — `ego` and, per UAV after its `ego` features, what a fixed-wing
+//!   UAV flies now: the cosine and sine of its heading measured from the bearing to its
+//!   nearest live SAM, its speed/max speed, and the distance to the map's edge straight
+//!   ahead along that heading/L (how long it may hold it). Meant for the `turn` action
+//!   frame, whose outputs change that heading and speed.
 
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +38,8 @@ pub enum ObsLayout {
     Markov,
     /// The rotation-free layout about each UAV's nearest live SAM.
     Ego,
+    /// `ego` plus each UAV's current heading (relative to its SAM) and speed.
+    EgoFlight,
 }
 
 impl ObsLayout {
@@ -42,6 +49,7 @@ impl ObsLayout {
             ObsLayout::Paper => "paper",
             ObsLayout::Markov => "markov",
             ObsLayout::Ego => "ego",
+            ObsLayout::EgoFlight => "ego_flight",
         }
     }
 
@@ -56,6 +64,7 @@ impl ObsLayout {
             "paper" => ObsLayout::Paper,
             "markov" => ObsLayout::Markov,
             "ego" => ObsLayout::Ego,
+            "ego_flight" => ObsLayout::EgoFlight,
             _ => return None,
         };
         (layout.version() == version).then_some(layout)
@@ -68,6 +77,7 @@ impl ObsLayout {
             ObsLayout::Paper => 2 * (nu + ns),
             ObsLayout::Markov => nu * (2 + 3 * ns + 2) + ns * 8,
             ObsLayout::Ego => nu * (3 + 4 + 2 * (nu - 1)) + ns * 6,
+            ObsLayout::EgoFlight => nu * (3 + 4 + 2 * (nu - 1) + 4) + ns * 6,
         }
     }
 
@@ -103,7 +113,7 @@ impl ObsLayout {
                     sam_names(&mut names, j, true);
                 }
             }
-            ObsLayout::Ego => {
+            ObsLayout::Ego | ObsLayout::EgoFlight => {
                 for i in 0..scenario.uavs.len() {
                     let u = uav(i);
                     for f in [
@@ -120,6 +130,16 @@ impl ObsLayout {
                     for k in (0..scenario.uavs.len()).filter(|&k| k != i) {
                         names.push(format!("{u}_cos_to_{}", uav(k)));
                         names.push(format!("{u}_sin_to_{}", uav(k)));
+                    }
+                    if self == ObsLayout::EgoFlight {
+                        for f in [
+                            "cos_heading_to_sam",
+                            "sin_heading_to_sam",
+                            "speed",
+                            "edge_on_heading",
+                        ] {
+                            names.push(format!("{u}_{f}"));
+                        }
                     }
                 }
                 for j in 0..scenario.sams.len() {
@@ -165,7 +185,7 @@ impl ObsLayout {
                 }
                 sam_features(scenario, state, true, &mut put);
             }
-            ObsLayout::Ego => {
+            ObsLayout::Ego | ObsLayout::EgoFlight => {
                 // Each UAV's reference: its nearest live SAM (the first SAM once none
                 // lives), and the unit vector toward it.
                 let refs: Vec<(Vector2<f64>, Vector2<f64>, f64)> = state
@@ -202,6 +222,14 @@ impl ObsLayout {
                         let angle = own.perp(&o).atan2(own.dot(&o));
                         put(angle.cos());
                         put(angle.sin());
+                    }
+                    if self == ObsLayout::EgoFlight {
+                        let c = u.last_command;
+                        let rel = c.heading_rad - dir.y.atan2(dir.x);
+                        put(rel.cos());
+                        put(rel.sin());
+                        put(c.speed_mps / spec.max_speed_mps);
+                        put(edge_distance(u.pos, c.direction(), l) / l);
                     }
                 }
                 sam_features(scenario, state, false, &mut put);

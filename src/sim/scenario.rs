@@ -77,6 +77,94 @@ pub enum Randomisation {
     Wide,
 }
 
+/// Fixed-wing flight limits (issue 14): with them a UAV keeps a heading and a speed
+/// between decisions, turns no faster than a coordinated turn at its bank limit allows
+/// and changes speed no faster than its acceleration limit, and each step is flown as
+/// a circular arc. Without them (the paper's eq. 12) any heading and any speed can be
+/// commanded every step.
+///
+/// The built-in values ([`FlightLimits::jet_uav`]) are representative of a jet-powered
+/// combat UAV flying at the scenarios' 250 m/s; see the README's "Flight limits".
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlightLimits {
+    /// Steepest bank of a coordinated turn, degrees: the turn rate at speed v is at most
+    /// ω = g·tan(bank)/v, so a slow UAV turns tighter than a fast one.
+    pub max_bank_deg: f64,
+    /// Slowest speed, m/s: the stall speed with a margin (a fixed-wing aircraft cannot
+    /// hover or stop). The fastest is each UAV's `max_speed_mps`.
+    pub min_speed_mps: f64,
+    /// Largest change of speed, m/s² (thrust and drag limits, either way).
+    pub max_accel_mps2: f64,
+    /// Speed of every UAV at the start of a mission planned from t = 0, m/s; it flies
+    /// toward its nearest SAM then (a mission under way gives each UAV's own heading
+    /// and speed instead).
+    pub start_speed_mps: f64,
+}
+
+/// Standard gravity, m/s² (the coordinated-turn relation).
+pub const G_MPS2: f64 = 9.806_65;
+
+impl FlightLimits {
+    /// The built-in limits: 60° of bank (a 2 g turn), a 80 m/s floor, 5 m/s² of
+    /// acceleration (about 0.5 g) and a 150 m/s start.
+    pub fn jet_uav() -> FlightLimits {
+        FlightLimits {
+            max_bank_deg: 60.0,
+            min_speed_mps: 80.0,
+            max_accel_mps2: 5.0,
+            start_speed_mps: 150.0,
+        }
+    }
+
+    /// The fastest turn at `speed_mps`, rad/s: g·tan(bank)/v.
+    pub fn max_turn_rate(&self, speed_mps: f64) -> f64 {
+        G_MPS2 * self.max_bank_deg.to_radians().tan() / speed_mps.max(1e-9)
+    }
+
+    /// The largest heading change over one step of `dt_s` flown at mean speed
+    /// `mean_speed_mps`, rad.
+    pub fn max_turn_per_step(&self, mean_speed_mps: f64, dt_s: f64) -> f64 {
+        self.max_turn_rate(mean_speed_mps) * dt_s
+    }
+
+    /// The speed after one step of `dt_s` from `speed_mps` with the speed-change output
+    /// `a` in [-1, 1] (a fraction of the acceleration limit), inside
+    /// `[min_speed_mps, max_speed_mps]`.
+    pub fn speed_after(&self, speed_mps: f64, a: f64, max_speed_mps: f64, dt_s: f64) -> f64 {
+        (speed_mps + a * self.max_accel_mps2 * dt_s).clamp(self.min_speed_mps, max_speed_mps)
+    }
+
+    fn problems(&self, uavs: &[UavSpec], out: &mut Vec<String>) {
+        let f = |x: f64| x.is_finite() && x > 0.0;
+        if !(self.max_bank_deg > 0.0 && self.max_bank_deg < 85.0) {
+            out.push("flight.max_bank_deg must lie in (0, 85)".to_string());
+        }
+        if !f(self.min_speed_mps) {
+            out.push("flight.min_speed_mps must be positive".to_string());
+        }
+        if !f(self.max_accel_mps2) {
+            out.push("flight.max_accel_mps2 must be positive".to_string());
+        }
+        for (i, u) in uavs.iter().enumerate() {
+            if u.max_speed_mps < self.min_speed_mps {
+                out.push(format!(
+                    "uavs[{i}].max_speed_mps ({}) is below flight.min_speed_mps ({})",
+                    u.max_speed_mps, self.min_speed_mps
+                ));
+            }
+            if !(self.start_speed_mps >= self.min_speed_mps
+                && self.start_speed_mps <= u.max_speed_mps)
+            {
+                out.push(format!(
+                    "flight.start_speed_mps ({}) must lie in [{}, {}] for uavs[{i}]",
+                    self.start_speed_mps, self.min_speed_mps, u.max_speed_mps
+                ));
+            }
+        }
+    }
+}
+
 /// A complete scenario: everything the engine needs besides the actions.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scenario {
@@ -110,12 +198,24 @@ pub struct Scenario {
     /// layout; the paper's absolute frame unless a model says otherwise).
     #[serde(default)]
     pub action_frame: ActionFrame,
+    /// Fixed-wing flight limits; `None` is the paper's unlimited kinematics. A limited
+    /// scenario takes the `turn` action frame, and only it does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flight: Option<FlightLimits>,
     /// Start randomisation used by `reset`.
     pub randomisation: Randomisation,
 }
 
 /// Built-in scenario names.
-pub const SCENARIO_NAMES: [&str; 2] = ["fighter-jammer", "fighter-decoy"];
+pub const SCENARIO_NAMES: [&str; 4] = [
+    "fighter-jammer",
+    "fighter-decoy",
+    "fighter-jammer-fixed-wing",
+    "fighter-decoy-fixed-wing",
+];
+
+/// The name suffix of a built-in scenario's fixed-wing variant.
+pub const FIXED_WING_SUFFIX: &str = "-fixed-wing";
 
 /// Default max speed of every UAV (sead-model.md): 250 m/s, 1 km per 4 s step.
 pub const DEFAULT_MAX_SPEED_MPS: f64 = 250.0;
@@ -136,8 +236,22 @@ impl Scenario {
             reward: RewardKind::Shaped,
             observation: ObsLayout::Markov,
             action_frame: ActionFrame::Absolute,
+            flight: None,
             randomisation: Randomisation::Local { radius_km: 10.0 },
         }
+    }
+
+    /// The fixed-wing variant of `self`: the same units and SAMs under
+    /// [`FlightLimits::jet_uav`], with the `turn` action frame and the `ego_flight`
+    /// observation, and randomised starts kept 8 km outside every SAM's range (so that a
+    /// UAV starting toward a SAM at the start speed can always turn away).
+    pub fn fixed_wing(mut self) -> Scenario {
+        self.name = format!("{}{FIXED_WING_SUFFIX}", self.name);
+        self.flight = Some(FlightLimits::jet_uav());
+        self.action_frame = ActionFrame::Turn;
+        self.observation = ObsLayout::EgoFlight;
+        self.start_margin_km = 8.0;
+        self
     }
 
     /// Paper §5.2: a fighter (attack 30 km) and a jammer (jam 50 km) against a SAM whose
@@ -199,6 +313,8 @@ impl Scenario {
         match name {
             "fighter-jammer" => Some(Scenario::fighter_jammer()),
             "fighter-decoy" => Some(Scenario::fighter_decoy()),
+            "fighter-jammer-fixed-wing" => Some(Scenario::fighter_jammer().fixed_wing()),
+            "fighter-decoy-fixed-wing" => Some(Scenario::fighter_decoy().fixed_wing()),
             _ => None,
         }
     }
@@ -260,6 +376,21 @@ impl Scenario {
                     s.jammed_range_km, s.range_km
                 ));
             }
+        }
+        if let Some(f) = &self.flight {
+            f.problems(&self.uavs, &mut problems);
+        }
+        if self.flight.is_some() != (self.action_frame == ActionFrame::Turn) {
+            problems.push(format!(
+                "action frame `{}` does not fit {}: a scenario with flight limits takes \
+                 the `turn` frame, and only it does",
+                self.action_frame.as_str(),
+                if self.flight.is_some() {
+                    "flight limits"
+                } else {
+                    "the unlimited kinematics"
+                }
+            ));
         }
         if problems.is_empty() {
             Ok(())

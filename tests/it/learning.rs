@@ -57,7 +57,7 @@ fn a_relative_heading_of_zero_flies_at_the_nearest_live_sam() {
 #[test]
 fn action_for_inverts_command_for_in_both_frames() {
     let mut rng = Rng::seed_from_u64(12);
-    for frame in ActionFrame::ALL {
+    for frame in [ActionFrame::Absolute, ActionFrame::SamRelative] {
         let mut sc = Scenario::fighter_jammer();
         sc.action_frame = frame;
         for _ in 0..200 {

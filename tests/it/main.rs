@@ -3,6 +3,7 @@
 mod api;
 mod bad_input;
 mod batching;
+mod flight;
 mod ground;
 mod hardening;
 mod helpers;
