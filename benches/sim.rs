@@ -272,7 +272,8 @@ fn request(c: &mut Criterion) {
     let sc = policy.scenario().clone();
     let body = br#"{"scenario":"fighter-jammer","situation":{"uavs":[{"x_km":40,"y_km":40},{"x_km":30,"y_km":30}],"sams":[{"x_km":80,"y_km":80}]}}"#;
     let req: PlanRequest = serde_json::from_slice(body).unwrap();
-    let situation = req.situation.to_map(None, sc.map_size_km).unwrap().0;
+    let start = req.situation.clone().unwrap();
+    let situation = start.to_map(None, sc.map_size_km).unwrap().0;
     let mission = Mission::new(sc.clone(), situation).unwrap();
     let searched = plan_with_search(
         &mission,
@@ -289,10 +290,7 @@ fn request(c: &mut Criterion) {
     });
     g.bench_function("mission/fighter-jammer", |b| {
         b.iter(|| {
-            let s = black_box(&req.situation)
-                .to_map(None, sc.map_size_km)
-                .unwrap()
-                .0;
+            let s = black_box(&start).to_map(None, sc.map_size_km).unwrap().0;
             Mission::new(sc.clone(), s).unwrap()
         })
     });

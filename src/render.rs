@@ -8,7 +8,7 @@
 
 use std::fmt::Write as _;
 
-use crate::planner::geometry::{destroyed_sams, event_position, rings, RingKind};
+use crate::planner::geometry::{destroyed_sams, event_position, flown_track, rings, RingKind};
 use crate::planner::Plan;
 use crate::sim::{Mission, UavRole};
 
@@ -187,7 +187,7 @@ fn draw_sams(s: &mut String, f: &Frame, mission: &Mission, plan: &Plan) {
 fn draw_tracks(s: &mut String, f: &Frame, mission: &Mission, plan: &Plan) {
     for (i, (track, spec)) in plan.tracks.iter().zip(&mission.scenario().uavs).enumerate() {
         let c = colour(spec.role);
-        let pts: Vec<String> = track
+        let pts: Vec<String> = flown_track(mission, plan, i)
             .iter()
             .map(|p| format!("{:.1},{:.1}", f.x(p[0]), f.y(p[1])))
             .collect();

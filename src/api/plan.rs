@@ -153,7 +153,11 @@ pub struct SamStateDto {
 /// A whole number of steps of `dt_s` in `t_s`, or why not.
 fn whole_steps(t_s: f64, dt_s: f64) -> Result<u32, String> {
     let k = (t_s / dt_s).round();
-    if !(t_s >= 0.0) || (k * dt_s - t_s).abs() > 1e-6 * t_s.max(1.0) || k > u32::MAX as f64 {
+    if !t_s.is_finite()
+        || t_s < 0.0
+        || (k * dt_s - t_s).abs() > 1e-6 * t_s.max(1.0)
+        || k > u32::MAX as f64
+    {
         return Err(format!(
             "must be a whole number of {dt_s} s steps, at least 0 (got {t_s})"
         ));

@@ -31,10 +31,24 @@ pub struct SamInfo {
     pub nominal_pos: PositionKm,
 }
 
+/// Fixed-wing flight limits of a scenario (see the README's "Flight limits").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct FlightLimitsInfo {
+    /// Steepest bank of a coordinated turn, degrees: the turn rate at speed v is at most
+    /// g·tan(bank)/v.
+    pub max_bank_deg: f64,
+    /// Slowest speed (the stall speed with a margin), m/s.
+    pub min_speed_mps: f64,
+    /// Largest change of speed, m/s².
+    pub max_accel_mps2: f64,
+    /// Speed at the start of a plan from t = 0 (heading toward the nearest SAM), m/s.
+    pub start_speed_mps: f64,
+}
+
 /// A scenario the service plans, with the units a situation must place.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({
-    "name": "fighter-jammer", "model": "fighter-jammer", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000,
+    "name": "fighter-jammer", "model": "fighter-jammer", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000, "reengage_s": 40.0,
     "uavs": [{"role": "fighter", "max_speed_mps": 250.0, "range_km": 30.0, "nominal_start": {"x_km": 40.0, "y_km": 40.0}},
              {"role": "jammer", "max_speed_mps": 250.0, "range_km": 50.0, "nominal_start": {"x_km": 30.0, "y_km": 30.0}}],
     "sams": [{"range_km": 40.0, "jammed_range_km": 25.0, "nominal_pos": {"x_km": 80.0, "y_km": 80.0}}]
@@ -50,6 +64,11 @@ pub struct ScenarioInfo {
     pub dt_s: f64,
     /// Default step cap.
     pub max_steps: u32,
+    /// How long a SAM is busy after firing, s (the range of a state's `cooldown_s`).
+    pub reengage_s: f64,
+    /// The flight limits; absent for the paper's unlimited kinematics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flight: Option<FlightLimitsInfo>,
     /// UAVs, in the order `situation.uavs` takes them.
     pub uavs: Vec<UavInfo>,
     /// SAM sites, in the order `situation.sams` takes them.
@@ -59,7 +78,8 @@ pub struct ScenarioInfo {
 /// `GET /scenarios`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({"scenarios": [{
-    "name": "fighter-decoy", "model": "fighter-decoy", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000,
+    "name": "fighter-decoy-fixed-wing", "model": "fighter-decoy-fixed-wing", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000, "reengage_s": 40.0,
+    "flight": {"max_bank_deg": 60.0, "min_speed_mps": 80.0, "max_accel_mps2": 5.0, "start_speed_mps": 150.0},
     "uavs": [{"role": "fighter", "max_speed_mps": 250.0, "range_km": 20.0, "nominal_start": {"x_km": 40.0, "y_km": 40.0}},
              {"role": "decoy", "max_speed_mps": 250.0, "range_km": 0.0, "nominal_start": {"x_km": 30.0, "y_km": 30.0}}],
     "sams": [{"range_km": 20.0, "jammed_range_km": 20.0, "nominal_pos": {"x_km": 80.0, "y_km": 80.0}}]
@@ -78,6 +98,13 @@ impl ScenarioInfo {
             map_size_km: s.map_size_km,
             dt_s: s.dt_s,
             max_steps: s.max_steps,
+            reengage_s: s.reengage_steps as f64 * s.dt_s,
+            flight: s.flight.map(|f| FlightLimitsInfo {
+                max_bank_deg: f.max_bank_deg,
+                min_speed_mps: f.min_speed_mps,
+                max_accel_mps2: f.max_accel_mps2,
+                start_speed_mps: f.start_speed_mps,
+            }),
             uavs: s
                 .uavs
                 .iter()

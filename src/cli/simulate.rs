@@ -8,7 +8,9 @@ use clap::ValueEnum;
 
 use super::{scenario_by_name, LoadedPolicy, PolicyArg, SearchArgs};
 use crate::api::ground::{Firmware, GroundMission};
-use crate::api::plan::{plan_id, AltitudeDto, Placement, PlanRequest, PlanResponse};
+use crate::api::plan::{
+    plan_id, AltitudeDto, MissionStateDto, Placement, PlanRequest, PlanResponse,
+};
 use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::search::{plan_with_search, SearchMode};
 use crate::planner::{Cancel, Plan};
@@ -38,6 +40,12 @@ pub struct SimulateArgs {
     /// Draw the situation at random instead (with `--seed`).
     #[arg(long, value_enum)]
     pub randomise: Option<RandomiseArg>,
+    /// Re-plan the rest of a mission under way: a JSON file in the form of
+    /// `POST /plan`'s `state` (elapsed time; each UAV's position, heading, speed and
+    /// whether it is alive; each SAM's position, whether it is alive and its
+    /// re-engagement timer).
+    #[arg(long, conflicts_with_all = ["situation", "randomise"])]
+    pub state: Option<PathBuf>,
     /// Seed for `--randomise`.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -91,7 +99,6 @@ pub struct SimulateArgs {
 /// Runs `simulate`.
 pub fn run(args: SimulateArgs) -> Result<()> {
     let mut scenario = scenario_by_name(&args.scenario)?;
-    let situation = situation(&args, &scenario)?;
     if let Some(m) = args.max_steps {
         if m == 0 {
             bail!("--max-steps must be at least 1");
@@ -110,7 +117,26 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         scenario.observation = sc.observation;
         scenario.action_frame = sc.action_frame;
     }
-    let mission = Mission::new(scenario, situation).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (mission, state) = match &args.state {
+        None => {
+            let situation = situation(&args, &scenario)?;
+            let m = Mission::new(scenario, situation).map_err(|e| anyhow::anyhow!("{e}"))?;
+            (m, None)
+        }
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let dto: MissionStateDto = serde_json::from_str(&text)
+                .with_context(|| format!("parsing {}", path.display()))?;
+            let (now, _) = dto
+                .to_underway(args.origin, &scenario)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            let m = Mission::resume(scenario, &now)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            let km = dto.in_km(m.situation());
+            (m, Some(km))
+        }
+    };
     let opts = args.search.options(SearchMode::Auto);
     let searched = plan_with_search(
         &mission,
@@ -122,6 +148,10 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     draw(&args, &mission, &searched.plan, &policy)?;
     // The request `POST /plan` would get for the same plan: its id is the plan's.
     let mut request = PlanRequest::for_situation(&mission.scenario().name, mission.situation());
+    if state.is_some() {
+        request.situation = None;
+        request.state = state;
+    }
     request.max_steps = args.max_steps;
     request.search = args.search.request();
     request.origin = args.origin.map(Into::into);
@@ -270,7 +300,12 @@ fn print_summary(mission: &Mission, plan: &Plan, label: &str) {
                 .map(|p| format!("sam ({:.1}, {:.1})", p[0], p[1])),
         )
         .collect();
-    println!("start      {}", units.join(", "));
+    if mission.start_step() == 0 {
+        println!("start      {}", units.join(", "));
+    } else {
+        let t = mission.start_step() as f64 * scenario.dt_s;
+        println!("now        t = {t:.0} s: {}", units.join(", "));
+    }
     println!(
         "outcome    {} after {} steps ({:.0} s)",
         serde_json::to_string(&plan.outcome).unwrap_or_default(),

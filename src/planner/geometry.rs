@@ -3,9 +3,48 @@
 //! each event happened, and the route simplified to waypoints. Pure functions of a
 //! mission and its plan, in the map's km frame.
 
-use crate::sim::{Event, EventKind, Mission, UavRole};
+use crate::sim::engine::arc_part;
+use crate::sim::{Command, Env, Event, EventKind, Mission, UavRole};
 
 use super::Plan;
+
+/// Points per step of a limited scenario's drawn arc.
+pub const ARC_POINTS: usize = 6;
+
+/// UAV `uav`'s track as flown, km: the plan's points after every step, and under
+/// flight limits also points along each step's arc between them (the engine flies a
+/// step as an arc, [`crate::sim::engine::arc`]; without limits it flies straight).
+pub fn flown_track(mission: &Mission, plan: &Plan, uav: usize) -> Vec<[f64; 2]> {
+    let track = &plan.tracks[uav];
+    let sc = mission.scenario();
+    if sc.flight.is_none() || track.is_empty() {
+        return track.clone();
+    }
+    let (env, _, _) = Env::start(mission);
+    let mut from = env.state().uavs[uav].last_command;
+    let mut out = vec![track[0]];
+    let commands = plan
+        .decisions
+        .iter()
+        .filter_map(|d| d.commands.iter().find(|c| c.uav == uav));
+    for (k, c) in commands.enumerate() {
+        let Some(end) = track.get(k + 1) else {
+            break;
+        };
+        let to = Command {
+            heading_rad: c.heading_math_rad,
+            speed_mps: c.speed_mps,
+        };
+        let start = track[k];
+        for p in 1..ARC_POINTS {
+            let d = arc_part(from, to, sc.dt_s, p as f64 / ARC_POINTS as f64);
+            out.push([start[0] + d.x, start[1] + d.y]);
+        }
+        out.push(*end);
+        from = to;
+    }
+    out
+}
 
 /// What a range ring is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

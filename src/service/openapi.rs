@@ -12,11 +12,11 @@ use super::routes;
 use crate::api::geojson::{Feature, Geometry, PlanGeoJson, Properties};
 use crate::api::ground::Firmware;
 use crate::api::plan::{
-    AltitudeDto, CommandDto, DecisionDto, EventDto, GeoOriginDto, ModelRef, OutcomeDto,
-    PlanRequest, PlanResponse, PositionGeo, PositionKm, RouteDto, SituationDto, TrackDto,
-    TrackPoint, UnitPosition, Waypoint,
+    AltitudeDto, CommandDto, DecisionDto, EventDto, GeoOriginDto, MissionStateDto, ModelRef,
+    OutcomeDto, PlanRequest, PlanResponse, PositionGeo, PositionKm, RouteDto, SamStateDto,
+    SituationDto, TrackDto, TrackPoint, UavStateDto, UnitPosition, Waypoint,
 };
-use crate::api::scenario::{SamInfo, ScenarioInfo, ScenarioList, UavInfo};
+use crate::api::scenario::{FlightLimitsInfo, SamInfo, ScenarioInfo, ScenarioList, UavInfo};
 use crate::fields::FieldError;
 
 struct BearerAuth;
@@ -36,7 +36,7 @@ impl Modify for BearerAuth {
 #[openapi(
     info(
         title = "sead-planner",
-        description = "UAV SEAD mission planning: post an initial situation, get the decision sequence a trained PPO policy flies in the simulator. Pictures of plans (SVG/PNG) from /plan/render, GeoJSON from /plan?format=geojson, a planning page at /. Bearer authentication of /plan, /plan/render, /scenarios and /models is optional (off unless the server is given tokens).",
+        description = "UAV SEAD mission planning: post an initial situation (or the state of a mission under way, to re-plan the rest of it), get the decision sequence a trained policy flies in the simulator. Pictures of plans (SVG/PNG) from /plan/render, GeoJSON from /plan?format=geojson, a planning page at /. Bearer authentication of /plan, /plan/render, /scenarios and /models is optional (off unless the server is given tokens).",
         license(name = "MIT OR Apache-2.0")
     ),
     paths(
@@ -55,7 +55,8 @@ impl Modify for BearerAuth {
         PlanRequest, SituationDto, PositionKm, PlanResponse, ModelRef, OutcomeDto, DecisionDto, CommandDto, TrackDto,
         TrackPoint, RouteDto, Waypoint, EventDto, ModelList, ModelInfoDto, Health, Problem, FieldError,
         GeoOriginDto, PlanFormat, PlanGeoJson, Feature, Geometry, Properties, ScenarioList,
-        ScenarioInfo, UavInfo, SamInfo, UnitPosition, PositionGeo, AltitudeDto, Firmware
+        ScenarioInfo, UavInfo, SamInfo, UnitPosition, PositionGeo, AltitudeDto, Firmware,
+        MissionStateDto, UavStateDto, SamStateDto, FlightLimitsInfo
     )),
     modifiers(&BearerAuth),
     tags(

@@ -71,6 +71,12 @@ impl ActionFrame {
         }
     }
 
+    /// Whether a UAV's first output is an angle (a heading, periodic: π·(a + 2) is π·a)
+    /// rather than a turn, which saturates at the limit.
+    pub fn heading_is_angle(self) -> bool {
+        self != ActionFrame::Turn
+    }
+
     /// The name of a UAV's speed output in the action layout.
     pub fn speed_name(self) -> &'static str {
         match self {
@@ -248,7 +254,7 @@ pub fn map_action(
 /// to the environment's clamp (a turn past the limit is the limit). The one way search
 /// offsets actions, so a replay adds them alike.
 pub fn add_offset(frame: ActionFrame, action: &mut [f32], offset: &[f32]) {
-    let wraps = frame != ActionFrame::Turn;
+    let wraps = frame.heading_is_angle();
     for (k, (a, d)) in action.iter_mut().zip(offset).enumerate() {
         *a += d;
         if wraps && k % 2 == 0 && a.is_finite() {

@@ -402,8 +402,14 @@ fn move_uavs(sc: &Scenario, st: &mut State, action: &[f32], events: &mut Vec<Eve
 /// distance flown is v̄·dt). The chord of an arc of length s turning by Δ is
 /// s·sinc(Δ/2) along the mean heading.
 pub fn arc(from: Command, to: Command, dt_s: f64) -> Vector2<f64> {
-    let turn = super::action::wrap_pi(to.heading_rad - from.heading_rad);
-    let s_km = 0.5 * (from.speed_mps + to.speed_mps) * dt_s / 1000.0;
+    arc_part(from, to, dt_s, 1.0)
+}
+
+/// The first `part` (in [0, 1]) of the arc of [`arc`]: where the UAV is that far into
+/// the step (pictures draw a step's arc through such points).
+pub fn arc_part(from: Command, to: Command, dt_s: f64, part: f64) -> Vector2<f64> {
+    let turn = part * super::action::wrap_pi(to.heading_rad - from.heading_rad);
+    let s_km = part * (0.5 * (from.speed_mps + to.speed_mps) * dt_s / 1000.0);
     let half = 0.5 * turn;
     let sinc = if half.abs() < 1e-4 {
         1.0 - half * half / 6.0

@@ -15,6 +15,7 @@ use super::grad::forward;
 use super::run::{base_scenario, TrainerState};
 use crate::rng::Rng;
 use crate::sim::tactic::scripted_action;
+use crate::sim::ActionFrame;
 
 /// Statistics of the warm start.
 #[derive(Clone, Debug, Default)]
@@ -88,13 +89,21 @@ fn label_rollout(
 
 /// One sample's imitation loss of the policy mean `mu` on the label `target`, divided
 /// by the minibatch size `m`, with its gradient written into `dmu`: periodic on headings
-/// (the even components), (1 − cos πΔ)/π², and squared on speeds, Δ²/2.
-pub fn imitation_loss(mu: &[f32], target: &[f32], m: usize, dmu: &mut [f32]) -> f64 {
+/// (the even components, when `frame`'s are angles), (1 − cos πΔ)/π², and squared on
+/// speeds and turns, Δ²/2.
+pub fn imitation_loss(
+    frame: ActionFrame,
+    mu: &[f32],
+    target: &[f32],
+    m: usize,
+    dmu: &mut [f32],
+) -> f64 {
     let pi = std::f32::consts::PI;
+    let periodic = frame.heading_is_angle();
     let mut loss = 0.0;
     for k in 0..mu.len() {
         let delta = mu[k] - target[k];
-        if k.is_multiple_of(2) {
+        if periodic && k.is_multiple_of(2) {
             loss += ((1.0 - (pi * delta).cos()) / (pi * pi)) as f64 / m as f64;
             dmu[k] = (pi * delta).sin() / pi / m as f32;
         } else {
@@ -136,6 +145,7 @@ fn fit(st: &mut TrainerState, data: &Dataset, epochs: usize, adam: &mut Adam, st
             for (b, &i) in chunk.iter().enumerate() {
                 let r = b * a_dim..(b + 1) * a_dim;
                 pl += imitation_loss(
+                    cfg.action_frame,
                     &tape.mu[r.clone()],
                     &data.actions[i * a_dim..(i + 1) * a_dim],
                     m,

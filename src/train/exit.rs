@@ -26,7 +26,7 @@ use crate::planner::{plan_mission, Cancel};
 use crate::rng::Rng;
 use crate::sim::bound::remaining_steps;
 use crate::sim::randomise::sample_situation;
-use crate::sim::{Env, Mission, Outcome};
+use crate::sim::{ActionFrame, Env, Mission, Outcome};
 
 /// Settings of search-guided training.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -171,11 +171,12 @@ pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
         }
         out.solved += 1;
         // Replay the found plan to label each observation with the action flown.
+        let frame = mission.scenario().action_frame;
         let (mut env, mut obs, _) = Env::start(&mission);
         for a in &found.actions {
             ex.obs.extend_from_slice(&obs);
             ex.actions
-                .extend(a.iter().enumerate().map(|(j, &v)| label(j, v)));
+                .extend(a.iter().enumerate().map(|(j, &v)| label(frame, j, v)));
             let r = env.step(a).expect("the plan's actions fit its scenario");
             obs = r.obs;
         }
@@ -195,9 +196,10 @@ pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
 }
 
 /// A flown action as a label in the network's output range: headings (even
-/// components) wrapped into [−1, 1), speeds clamped (the environment clamps them).
-fn label(j: usize, v: f32) -> f32 {
-    if j.is_multiple_of(2) {
+/// components, where they are angles) wrapped into [−1, 1), speeds and turns clamped
+/// (the environment clamps them).
+fn label(frame: ActionFrame, j: usize, v: f32) -> f32 {
+    if frame.heading_is_angle() && j.is_multiple_of(2) {
         (v + 1.0).rem_euclid(2.0) - 1.0
     } else {
         v.clamp(-1.0, 1.0)
@@ -231,6 +233,7 @@ pub fn fit(st: &mut TrainerState) -> Option<f64> {
         for (b, &i) in rows.iter().enumerate() {
             let r = b * a_dim..(b + 1) * a_dim;
             loss += imitation_loss(
+                cfg.action_frame,
                 &tape.mu[r.clone()],
                 &ex.actions[i * a_dim..(i + 1) * a_dim],
                 m,

@@ -8,7 +8,9 @@
 //   5. a UAV's QGroundControl and MAVLink files download under the server's names,
 //      with the chosen firmware and altitude; a bad start time is named;
 //   6. a unit dropped inside the SAM's range gets the server's error message;
-//   7. screenshots go to docs/screenshots/.
+//   7. a fixed-wing plan paused at the slider's time, the SAM moved, is re-planned from
+//      that mission state (POST /plan with `state`) and played back from there;
+//   8. screenshots go to docs/screenshots/.
 import { chromium } from "playwright-core";
 import assert from "node:assert/strict";
 import { mkdirSync, readFileSync } from "node:fs";
@@ -53,7 +55,9 @@ try {
     await page.goto(base + "/");
     await page.waitForSelector("body[data-ready=true]", { timeout: 10000 });
     const names = await page.$$eval("#scenario option", (os) => os.map((o) => o.value));
-    assert.deepEqual(names.sort(), ["fighter-decoy", "fighter-jammer"]);
+    assert.deepEqual(names.sort(), [
+      "fighter-decoy", "fighter-decoy-fixed-wing", "fighter-jammer", "fighter-jammer-fixed-wing",
+    ]);
     await page.selectOption("#scenario", "fighter-jammer");
     assert.equal(await page.locator("#units tbody tr").count(), 3);
   });
@@ -180,6 +184,44 @@ try {
     assert.match(text, /situation\.uavs\[0\]/);
     assert.match(text, /inside its 40 km range/);
     await page.screenshot({ path: `${shots}/planning-page-error.png` });
+  });
+
+  await step("pause a fixed-wing plan, move the SAM, re-plan the rest from there", async () => {
+    await page.selectOption("#scenario", "fighter-decoy-fixed-wing");
+    await page.click("#plan");
+    await page.waitForSelector("#outcome[data-status]", { timeout: 15000 });
+    assert.equal(await page.$eval("#outcome", (e) => e.dataset.status), "success", await page.textContent("#outcome"));
+    const slider = page.locator("#slider");
+    await slider.fill("12");
+    const marker = () => page.$eval('.marker[data-uav="0"]', (m) => [m.dataset.xKm, m.dataset.yKm].map(Number));
+    const at12 = await marker();
+    await page.click("#pause-edit");
+    assert.equal(await page.$eval("#replan-info", (e) => e.dataset.elapsedS), "48");
+    assert.match(await page.textContent("#plan"), /Re-plan from t = 48 s/);
+    // The fighter's start handle is now where the plan had it at t = 48 s.
+    const x0 = await inputValue("uavs", 0, 0);
+    const y0 = await inputValue("uavs", 0, 1);
+    assert.ok(Math.abs(x0 - at12[0]) < 0.01 && Math.abs(y0 - at12[1]) < 0.01, `${x0},${y0} vs ${at12}`);
+    // The SAM turns out to be 15 km further west.
+    const samX = await inputValue("sams", 0, 0);
+    await page.fill('#units input[data-kind=sams][data-index="0"][data-coord="0"]', String(samX - 15));
+    await page.press('#units input[data-kind=sams][data-index="0"][data-coord="0"]', "Tab");
+    const [req] = await Promise.all([page.waitForRequest((r) => r.url().endsWith("/plan") && r.method() === "POST"), page.click("#plan")]);
+    const body = JSON.parse(req.postData());
+    assert.equal(body.situation, undefined);
+    assert.equal(body.state.elapsed_s, 48);
+    assert.ok(Math.abs(body.state.sams[0].position.x_km - (samX - 15)) < 1e-9, JSON.stringify(body.state.sams[0]));
+    assert.ok(Number.isFinite(body.state.uavs[0].heading_math_rad) && body.state.uavs[0].speed_mps >= 80, JSON.stringify(body.state.uavs[0]));
+    await page.waitForSelector('#outcome[data-start-s="48"]', { timeout: 15000 });
+    assert.equal(await page.$eval("#outcome", (e) => e.dataset.status), "success", await page.textContent("#outcome"));
+    assert.match(await page.textContent("#outcome"), /re-planned from t = 48 s/);
+    assert.equal(await slider.getAttribute("min"), "12");
+    await slider.fill("12");
+    const again = await marker();
+    assert.ok(Math.hypot(again[0] - at12[0], again[1] - at12[1]) < 0.01, `${again} vs ${at12}`);
+    await slider.fill(await slider.getAttribute("max"));
+    assert.equal(await page.$eval(".sam", (g) => g.dataset.destroyed), "true");
+    await page.screenshot({ path: `${shots}/planning-page-replan.png` });
   });
 
   await step("no script errors and nothing fetched from outside the server", async () => {

@@ -119,7 +119,6 @@ fn cases() -> Vec<Case> {
     }
     // Shapes.
     let shapes: Vec<(&str, Value)> = vec![
-        ("no situation", json!({"scenario": "fighter-jammer"})),
         (
             "situation is an array",
             with(|v| v["situation"] = json!([])),
@@ -128,7 +127,6 @@ fn cases() -> Vec<Case> {
             "situation is a string",
             with(|v| v["situation"] = json!("here")),
         ),
-        ("situation is null", with(|v| v["situation"] = Value::Null)),
         (
             "uavs is an object",
             with(|v| v["situation"]["uavs"] = json!({"x_km": 1})),
@@ -187,7 +185,6 @@ fn cases() -> Vec<Case> {
         ("the body is an array", json!([])),
         ("the body is a number", json!(7)),
         ("the body is a string", json!("plan")),
-        ("the body is empty JSON", json!({})),
         ("scenario is a number", with(|v| v["scenario"] = json!(1))),
         (
             "scenario is an array",
@@ -197,6 +194,141 @@ fn cases() -> Vec<Case> {
     ];
     for (name, body) in shapes {
         c.push(json_case(name, body, 422, "invalid-request"));
+    }
+    // Neither a start nor a mission under way, or both: the request's check names it.
+    let state = json!({"elapsed_s": 8.0,
+        "uavs": [{"position": {"x_km": 40.0, "y_km": 40.0}}, {"position": {"x_km": 30.0, "y_km": 30.0}}],
+        "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]});
+    let with_state = |f: &dyn Fn(&mut Value)| {
+        let mut v = json!({"scenario": "fighter-jammer", "state": state.clone()});
+        f(&mut v);
+        v
+    };
+    for (name, body, slug) in [
+        (
+            "no situation",
+            json!({"scenario": "fighter-jammer"}),
+            "invalid-situation",
+        ),
+        (
+            "situation is null",
+            with(|v| v["situation"] = Value::Null),
+            "invalid-situation",
+        ),
+        ("the body is empty JSON", json!({}), "invalid-situation"),
+        (
+            "a situation and a state",
+            with(|v| v["state"] = state.clone()),
+            "invalid-situation",
+        ),
+        (
+            "state is an array",
+            with_state(&|v| v["state"] = json!([])),
+            "invalid-request",
+        ),
+        (
+            "state without elapsed_s",
+            with_state(&|v| {
+                v["state"].as_object_mut().unwrap().remove("elapsed_s");
+            }),
+            "invalid-request",
+        ),
+        (
+            "state elapsed_s negative",
+            with_state(&|v| v["state"]["elapsed_s"] = json!(-4.0)),
+            "invalid-situation",
+        ),
+        (
+            "state elapsed_s off the step grid",
+            with_state(&|v| v["state"]["elapsed_s"] = json!(5.0)),
+            "invalid-situation",
+        ),
+        (
+            "state elapsed_s huge",
+            with_state(&|v| v["state"]["elapsed_s"] = json!(1e300)),
+            "invalid-situation",
+        ),
+        (
+            "state at the step cap",
+            with_state(&|v| v["state"]["elapsed_s"] = json!(4000.0)),
+            "invalid-situation",
+        ),
+        (
+            "state with 1 UAV",
+            with_state(&|v| {
+                v["state"]["uavs"].as_array_mut().unwrap().pop();
+            }),
+            "invalid-situation",
+        ),
+        (
+            "state UAV without position",
+            with_state(&|v| v["state"]["uavs"][0] = json!({"alive": true})),
+            "invalid-request",
+        ),
+        (
+            "state UAV unknown field",
+            with_state(&|v| v["state"]["uavs"][0]["fuel"] = json!(1)),
+            "invalid-request",
+        ),
+        (
+            "state UAV off the map",
+            with_state(&|v| v["state"]["uavs"][0]["position"]["x_km"] = json!(-3.0)),
+            "invalid-situation",
+        ),
+        (
+            "state UAV alive a string",
+            with_state(&|v| v["state"]["uavs"][0]["alive"] = json!("yes")),
+            "invalid-request",
+        ),
+        (
+            "state UAV speed negative",
+            with_state(&|v| v["state"]["uavs"][0]["speed_mps"] = json!(-1.0)),
+            "invalid-situation",
+        ),
+        (
+            "state UAV two headings",
+            with_state(&|v| {
+                v["state"]["uavs"][0]["heading_compass_deg"] = json!(10.0);
+                v["state"]["uavs"][0]["heading_math_rad"] = json!(1.0);
+            }),
+            "invalid-situation",
+        ),
+        (
+            "state fighter lost",
+            with_state(&|v| v["state"]["uavs"][0]["alive"] = json!(false)),
+            "invalid-situation",
+        ),
+        (
+            "state fighter in its own range",
+            with_state(&|v| {
+                v["state"]["uavs"][0]["position"] = json!({"x_km": 70.0, "y_km": 70.0})
+            }),
+            "invalid-situation",
+        ),
+        (
+            "state SAM destroyed",
+            with_state(&|v| v["state"]["sams"][0]["alive"] = json!(false)),
+            "invalid-situation",
+        ),
+        (
+            "state SAM timer too long",
+            with_state(&|v| v["state"]["sams"][0]["cooldown_s"] = json!(44.0)),
+            "invalid-situation",
+        ),
+        (
+            "state SAM timer off the grid",
+            with_state(&|v| v["state"]["sams"][0]["cooldown_s"] = json!(2.0)),
+            "invalid-situation",
+        ),
+        (
+            "state SAM in degrees far away",
+            with_state(&|v| {
+                v["state"]["sams"][0]["position"] = json!({"lat_deg": 10.0, "lon_deg": 10.0})
+            }),
+            "invalid-situation",
+        ),
+    ] {
+        c.push(json_case(name, body, 422, slug));
     }
     // Options.
     for (name, body, status, slug) in [

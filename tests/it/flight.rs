@@ -15,6 +15,7 @@ use sead_planner::sim::situation::Underway;
 use sead_planner::sim::{Env, Mission, Outcome, Randomisation, Scenario, Situation, State};
 
 use crate::helpers::ort_env;
+use serde_json::{json, Value};
 
 fn fixed_wing() -> [Scenario; 2] {
     ["fighter-jammer-fixed-wing", "fighter-decoy-fixed-wing"].map(|n| Scenario::by_name(n).unwrap())
@@ -316,4 +317,197 @@ fn an_impossible_mission_state_names_every_bad_field() {
     let errors = Mission::resume(sc, &now).unwrap_err().to_string();
     assert!(errors.contains("has succeeded"), "{errors}");
     assert!(errors.contains("step cap"), "{errors}");
+}
+
+/// The mission state after `k` steps of a plan's answer, read off the answer alone as
+/// a front end would (the planning page does the same): positions from the trajectory,
+/// heading and speed from the step's decision, who is alive and each SAM's timer from
+/// the events.
+fn state_from_answer(answer: &Value, sams: &Value, k: u32, reengage_s: f64) -> Value {
+    let dt = answer["dt_s"].as_f64().unwrap();
+    let events = answer["events"].as_array().unwrap();
+    let happened = |kind: &str, key: &str, idx: usize| {
+        events
+            .iter()
+            .filter(|e| {
+                e["kind"] == kind && e[key] == idx && e["step"].as_u64().unwrap() <= k as u64
+            })
+            .map(|e| e["step"].as_u64().unwrap())
+            .max()
+    };
+    let decision = answer["decisions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|d| d["step"] == k)
+        .unwrap();
+    let uavs: Vec<Value> = answer["trajectory"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let pts = t["points"].as_array().unwrap();
+            let p = &pts[(k as usize).min(pts.len() - 1)];
+            let mut u = json!({
+                "position": {"x_km": p["x_km"], "y_km": p["y_km"]},
+                "alive": happened("uav_destroyed", "uav", i).is_none(),
+            });
+            if let Some(c) = decision["commands"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|c| c["uav"] == i)
+            {
+                u["heading_math_rad"] = c["heading_math_rad"].clone();
+                u["speed_mps"] = c["speed_mps"].clone();
+            }
+            u
+        })
+        .collect();
+    let sams: Vec<Value> = (sams.as_array().unwrap().iter().enumerate())
+        .map(|(j, p)| {
+            let engaged = happened("sam_engaged", "sam", j);
+            let cooldown =
+                engaged.map_or(0.0, |e| (reengage_s - (k as u64 - e) as f64 * dt).max(0.0));
+            json!({"position": p, "alive": happened("sam_destroyed", "sam", j).is_none(), "cooldown_s": cooldown})
+        })
+        .collect();
+    json!({"elapsed_s": k as f64 * dt, "uavs": uavs, "sams": sams})
+}
+
+#[tokio::test]
+async fn the_service_re_plans_from_a_state_read_off_its_own_answer() {
+    let app = crate::api::spawn_app().await;
+    let scenarios: Value = app.get("/scenarios").await.json().await.unwrap();
+    for name in ["fighter-jammer", "fighter-decoy-fixed-wing"] {
+        let info = scenarios["scenarios"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["name"] == name)
+            .unwrap()
+            .clone();
+        let mut body = crate::api::nominal(name);
+        body["search"] = json!({"mode": "none"});
+        let full: Value = app.post_plan(&body).await.json().await.unwrap();
+        assert_eq!(full["outcome"]["status"], "success", "{name}: {full}");
+        assert_eq!(full["start_s"], 0.0);
+        let steps = full["steps"].as_u64().unwrap() as u32;
+        for k in [1, 9, steps / 2, steps - 1] {
+            let sams = &body["situation"]["sams"];
+            let state = state_from_answer(&full, sams, k, info["reengage_s"].as_f64().unwrap());
+            let r = app
+                .post_plan(&json!({"scenario": name, "state": state, "search": {"mode": "none"}}))
+                .await;
+            assert_eq!(r.status(), 200, "{name} k={k}");
+            let tail: Value = r.json().await.unwrap();
+            let ks = k as usize;
+            assert_eq!(
+                tail["start_s"],
+                json!(k as f64 * full["dt_s"].as_f64().unwrap())
+            );
+            for f in ["outcome", "steps", "mission_time_s"] {
+                assert_eq!(tail[f], full[f], "{name} k={k}: {f}");
+            }
+            assert_eq!(
+                tail["decisions"].as_array().unwrap()[..],
+                full["decisions"].as_array().unwrap()[ks..],
+                "{name} k={k}: decisions"
+            );
+            let later: Vec<&Value> = full["events"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|e| e["step"].as_u64().unwrap() > k as u64)
+                .collect();
+            let got: Vec<&Value> = tail["events"].as_array().unwrap().iter().collect();
+            assert_eq!(got, later, "{name} k={k}: events");
+            for (t, f) in tail["trajectory"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .zip(full["trajectory"].as_array().unwrap())
+            {
+                let fp = f["points"].as_array().unwrap();
+                assert_eq!(
+                    t["points"].as_array().unwrap()[..],
+                    fp[ks.min(fp.len() - 1)..],
+                    "{name} k={k}: track"
+                );
+            }
+        }
+    }
+}
+
+#[tokio::test]
+async fn an_impossible_state_is_a_422_that_names_each_field() {
+    let app = crate::api::spawn_app().await;
+    let live = |x: f64, y: f64| json!({"position": {"x_km": x, "y_km": y}, "heading_compass_deg": 45.0, "speed_mps": 150.0});
+    let cases = [
+        // (state, the fields named)
+        (
+            json!({"elapsed_s": 10.0, "uavs": [live(40.0, 40.0), live(30.0, 30.0)], "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}, "cooldown_s": 60.0}]}),
+            vec!["state.elapsed_s", "state.sams[0].cooldown_s"],
+        ),
+        (
+            json!({"elapsed_s": 40.0, "uavs": [
+                {"position": {"x_km": 40.0, "y_km": 40.0}, "heading_compass_deg": 45.0, "heading_math_rad": 0.5, "speed_mps": 20.0},
+                {"position": {"x_km": 30.0, "y_km": 30.0}, "alive": false}],
+              "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]}),
+            vec![
+                "state.uavs[0].heading_compass_deg",
+                "state.uavs[0].speed_mps",
+            ],
+        ),
+        (
+            json!({"elapsed_s": 40.0, "uavs": [live(70.0, 75.0), {"position": {"x_km": 130.0, "y_km": 30.0}}],
+              "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}, "alive": false}]}),
+            vec!["state.uavs[0]", "state.uavs[1].position", "state.sams"],
+        ),
+    ];
+    for (state, fields) in cases {
+        let r = app
+            .post_plan(&json!({"scenario": "fighter-decoy-fixed-wing", "state": state}))
+            .await;
+        assert_eq!(r.status(), 422, "{state}");
+        let p: Value = r.json().await.unwrap();
+        let named: Vec<&str> = p["errors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["field"].as_str().unwrap())
+            .collect();
+        for f in fields {
+            assert!(named.contains(&f), "{f} not in {p}");
+        }
+    }
+    // The decoy lost, the fighter too: "the fighter is lost".
+    let r = app
+        .post_plan(&json!({"scenario": "fighter-decoy", "state": {"elapsed_s": 4.0,
+            "uavs": [{"position": {"x_km": 40.0, "y_km": 40.0}, "alive": false}, {"position": {"x_km": 30.0, "y_km": 30.0}}],
+            "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]}}))
+        .await;
+    assert_eq!(r.status(), 422);
+    let text = r.text().await.unwrap();
+    assert!(
+        text.contains("state.uavs[0].alive") && text.contains("the fighter is lost"),
+        "{text}"
+    );
+    // Both a situation and a state, or neither.
+    let mut both = crate::api::nominal("fighter-decoy");
+    both["state"] = json!({"elapsed_s": 0.0, "uavs": [], "sams": []});
+    let r = app.post_plan(&both).await;
+    assert_eq!(r.status(), 422);
+    assert!(r.text().await.unwrap().contains("not both"));
+    let r = app.post_plan(&json!({"scenario": "fighter-decoy"})).await;
+    assert_eq!(r.status(), 422);
+    // An unknown field of a unit's state is named by the parser.
+    let r = app
+        .post_plan(&json!({"scenario": "fighter-decoy", "state": {"elapsed_s": 4.0,
+            "uavs": [{"position": {"x_km": 40.0, "y_km": 40.0}, "fuel_kg": 3}, {"position": {"x_km": 30.0, "y_km": 30.0}}],
+            "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]}}))
+        .await;
+    assert_eq!(r.status(), 422);
+    assert!(r.text().await.unwrap().contains("fuel_kg"));
 }

@@ -114,6 +114,21 @@ async fn plan_request(
             "origin": {"lat_deg": 54.3, "lon_deg": 10.1},
             "start_time": "2026-12-14T09:30:00Z",
             "altitude_m": [1000.0, 1200.0]
+        }))),
+        ("fixed_wing" = (summary = "A fixed-wing variant: turns and speed changes within its flight limits", value = json!({
+            "scenario": "fighter-decoy-fixed-wing",
+            "situation": {"uavs": [{"x_km": 40.0, "y_km": 40.0}, {"x_km": 30.0, "y_km": 30.0}], "sams": [{"x_km": 80.0, "y_km": 80.0}]}
+        }))),
+        ("replan" = (summary = "Re-plan the rest of a mission under way: 80 s in, the SAM found elsewhere", value = json!({
+            "scenario": "fighter-decoy-fixed-wing",
+            "state": {
+                "elapsed_s": 80.0,
+                "uavs": [
+                    {"position": {"x_km": 52.1, "y_km": 49.8}, "heading_compass_deg": 45.0, "speed_mps": 180.0},
+                    {"position": {"x_km": 44.0, "y_km": 41.5}, "heading_compass_deg": 50.0, "speed_mps": 150.0}
+                ],
+                "sams": [{"position": {"x_km": 85.0, "y_km": 78.0}, "cooldown_s": 0.0}]
+            }
         })))
     )),
     responses(

@@ -1,7 +1,9 @@
 // The planning page: set up a situation by dragging units on the map, ask the service
 // for a plan (POST /plan), play it back, download it as JSON, GeoJSON or a UAV's
-// ground-station file (QGroundControl .plan, MAVLink .waypoints). Plain DOM and
-// SVG, no libraries: the binary serves this file itself and the page must work offline.
+// ground-station file (QGroundControl .plan, MAVLink .waypoints). A plan can be paused
+// at the slider's time and edited there (move a unit or the SAM), then re-planned from
+// that mission state (POST /plan with `state`). Plain DOM and SVG, no libraries: the
+// binary serves this file itself and the page must work offline.
 "use strict";
 
 const NS = "http://www.w3.org/2000/svg";
@@ -17,8 +19,11 @@ const S = {
   sit: null, // { uavs: [[x, y]], sams: [[x, y]] } in km
   plan: null, // the last POST /plan response
   planBody: null, // the request that produced it
-  step: 0, // playback position
+  step: 0, // playback position (mission steps from t = 0)
   timer: null,
+  // Re-planning: the mission state at the paused time ({ elapsed_s, uavs, sams } as
+  // POST /plan takes it; positions come from `sit`), or null to plan from t = 0.
+  replan: null,
 };
 
 const $ = (id) => document.getElementById(id);
@@ -110,10 +115,57 @@ function drawStatic() {
   drawUnitsTable();
 }
 
+// The step a plan starts at (0, or the elapsed steps of the state it re-planned).
+function startStep(p) {
+  return Math.round(p.start_s / p.dt_s);
+}
+
 function positionAt(i, step) {
   const pts = S.plan.trajectory[i].points;
-  const p = pts[Math.min(step, pts.length - 1)];
+  const p = pts[Math.max(0, Math.min(step - startStep(S.plan), pts.length - 1))];
   return [p.x_km, p.y_km];
+}
+
+// The mission state after `step` steps of the shown plan, as POST /plan's `state`
+// takes it: where every unit is, the heading and speed each UAV flies (its last
+// decision; at the plan's start, the state it started from), who is alive, and each
+// SAM's re-engagement timer (from its last shot).
+function stateAt(step) {
+  const p = S.plan;
+  const dt = p.dt_s;
+  const first = startStep(p);
+  const before = S.planBody && S.planBody.state; // the state this plan started from
+  const decision = p.decisions.find((d) => d.step === step);
+  const uavs = S.sc.uavs.map((u, i) => {
+    const [x, y] = positionAt(i, step);
+    const o = { position: { x_km: x, y_km: y }, alive: step < lostAt(i) && !(before && before.uavs[i].alive === false) };
+    const c = decision && decision.commands.find((c) => c.uav === i);
+    if (c) {
+      o.heading_math_rad = c.heading_math_rad;
+      o.speed_mps = c.speed_mps;
+    } else if (before && step === first) {
+      for (const f of ["heading_math_rad", "heading_compass_deg", "speed_mps"]) {
+        if (before.uavs[i][f] !== undefined) o[f] = before.uavs[i][f];
+      }
+    } else if (S.sc.flight) {
+      // A plan from t = 0 starts every UAV toward its nearest SAM at the start speed.
+      const near = S.sit.sams.reduce((a, b) => (Math.hypot(b[0] - x, b[1] - y) < Math.hypot(a[0] - x, a[1] - y) ? b : a));
+      o.heading_math_rad = Math.atan2(near[1] - y, near[0] - x);
+      o.speed_mps = S.sc.flight.start_speed_mps;
+    }
+    return o;
+  });
+  const reengage = Math.round(S.sc.reengage_s / dt);
+  const sams = S.sc.sams.map((_, j) => {
+    const alive = step < samDestroyedAt(j);
+    let cooldown = before && step >= first ? Math.max(0, Math.round(before.sams[j].cooldown_s / dt || 0) - (step - first)) : 0;
+    for (const e of p.events) {
+      if (e.kind === "sam_engaged" && e.sam === j && e.step <= step) cooldown = Math.max(0, reengage - (step - e.step));
+    }
+    const [x, y] = S.sit.sams[j];
+    return { position: { x_km: x, y_km: y }, alive, cooldown_s: alive ? cooldown * dt : 0 };
+  });
+  return { elapsed_s: step * dt, uavs, sams };
 }
 
 function lostAt(i) {
@@ -254,8 +306,10 @@ function drawPlayback() {
   $("download-json").disabled = !has;
   $("download-geojson").disabled = !has;
   for (const id of ["download-qgc", "download-wpl", "ground-uav"]) $(id).disabled = !has;
+  slider.min = has ? startStep(S.plan) : 0;
   slider.max = has ? S.plan.steps : 0;
   slider.value = S.step;
+  $("pause-edit").disabled = !has || S.step >= S.plan.steps;
   const dt = has ? S.plan.dt_s : S.sc.dt_s;
   $("time").textContent = `t = ${(S.step * dt).toFixed(0)} s`;
   for (const li of $("events").children) {
@@ -311,9 +365,11 @@ function showPlan() {
   if (o.status === "success") text = `Success: SAM destroyed at t = ${p.mission_time_s} s (${p.steps} steps)`;
   else if (o.status === "truncated") text = `Truncated at the step cap (${p.steps} steps)`;
   else text = `Failure: ${o.reason.replace("_", " ")} (${S.sc.uavs[o.uav].role}) at t = ${p.mission_time_s} s`;
+  if (p.start_s > 0) text += ` — re-planned from t = ${p.start_s} s`;
   out.textContent = text;
   out.className = "outcome " + o.status;
   out.dataset.status = o.status;
+  out.dataset.startS = p.start_s;
   showSearch(p);
   const list = $("events");
   list.replaceChildren();
@@ -384,13 +440,19 @@ function dragHandle(node, kind, index) {
 // ---- actions --------------------------------------------------------------------
 
 function requestBody() {
-  const body = {
-    scenario: S.sc.name,
-    situation: {
+  const body = { scenario: S.sc.name };
+  if (S.replan) {
+    // The paused state, with the units where they are on the map now.
+    const st = JSON.parse(JSON.stringify(S.replan));
+    st.uavs.forEach((u, i) => (u.position = { x_km: S.sit.uavs[i][0], y_km: S.sit.uavs[i][1] }));
+    st.sams.forEach((s, j) => (s.position = { x_km: S.sit.sams[j][0], y_km: S.sit.sams[j][1] }));
+    body.state = st;
+  } else {
+    body.situation = {
       uavs: S.sit.uavs.map(([x, y]) => ({ x_km: x, y_km: y })),
       sams: S.sit.sams.map(([x, y]) => ({ x_km: x, y_km: y })),
-    },
-  };
+    };
+  }
   const cap = Number($("max-steps").value);
   if ($("max-steps").value !== "" && Number.isFinite(cap)) body.max_steps = cap;
   body.search = { mode: $("search-mode").value };
@@ -413,7 +475,7 @@ async function doPlan() {
     clearPlan();
     S.plan = plan;
     S.planBody = body;
-    S.step = 0;
+    S.step = startStep(plan);
     showPlan();
     drawTracks();
     drawDynamic();
@@ -432,9 +494,38 @@ function stop() {
   $("play").textContent = "▶ Play";
 }
 
+// Pause the plan at the slider's time and edit the mission from there: the units move
+// to where they are then, and Plan re-plans the rest from that state.
+function pauseAndEdit() {
+  if (!S.plan) return;
+  stop();
+  const st = stateAt(S.step);
+  S.replan = st;
+  S.sit = {
+    uavs: st.uavs.map((u) => [u.position.x_km, u.position.y_km]),
+    sams: st.sams.map((s) => [s.position.x_km, s.position.y_km]),
+  };
+  showReplan();
+  situationChanged();
+}
+
+function showReplan() {
+  const info = $("replan-info");
+  if (S.replan) {
+    info.textContent = `Editing the mission at t = ${S.replan.elapsed_s} s: move a unit or the SAM, then re-plan the rest.`;
+    info.dataset.elapsedS = S.replan.elapsed_s;
+    $("plan").textContent = `Re-plan from t = ${S.replan.elapsed_s} s`;
+  } else {
+    info.textContent = "";
+    delete info.dataset.elapsedS;
+    $("plan").textContent = "Plan";
+  }
+  info.hidden = !S.replan;
+}
+
 function play() {
   if (S.timer) return stop();
-  if (S.step >= S.plan.steps) S.step = 0;
+  if (S.step >= S.plan.steps) S.step = startStep(S.plan);
   $("play").textContent = "❚❚ Pause";
   S.timer = setInterval(() => {
     if (!S.plan || S.step >= S.plan.steps) return stop();
@@ -511,6 +602,8 @@ function selectScenario(name) {
     sams: S.sc.sams.map((s) => [s.nominal_pos.x_km, s.nominal_pos.y_km]),
   };
   $("max-steps").value = S.sc.max_steps;
+  S.replan = null;
+  showReplan();
   drawStatic();
   clearPlan();
   showError("");
@@ -541,6 +634,7 @@ window.addEventListener("DOMContentLoaded", () => {
   $("plan").addEventListener("click", doPlan);
   $("reset").addEventListener("click", () => S.sc && selectScenario(S.sc.name));
   $("play").addEventListener("click", play);
+  $("pause-edit").addEventListener("click", pauseAndEdit);
   $("slider").addEventListener("input", (e) => {
     stop();
     S.step = Number(e.target.value);
