@@ -123,13 +123,15 @@ pub struct UavStateDto {
     /// Where it is now, in km or in latitude and longitude.
     pub position: UnitPosition,
     /// Heading flown now, compass degrees [0, 360). Give this or `heading_math_rad`;
-    /// needed for a live UAV of a scenario with flight limits (it turns from there).
+    /// needed under flight limits (a UAV turns from there; for a lost UAV, the heading
+    /// it last flew, which the fixed-wing policies still see).
     #[schema(example = 45.0)]
     pub heading_compass_deg: Option<f64>,
     /// Heading flown now, math radians (counter-clockwise from east): what the plan's
     /// decisions report, so that a state read off a plan re-plans exactly.
     pub heading_math_rad: Option<f64>,
-    /// Speed flown now, m/s; needed for a live UAV of a scenario with flight limits.
+    /// Speed flown now, m/s; needed under flight limits (for a lost UAV, the speed it
+    /// last flew).
     #[schema(example = 180.0, minimum = 0.0)]
     pub speed_mps: Option<f64>,
     /// Not destroyed (default true). A lost fighter or jammer has failed the mission.
@@ -230,21 +232,23 @@ impl MissionStateDto {
                     (Some(c), None) => crate::sim::action::wrap_pi((90.0 - c).to_radians()),
                     (None, Some(r)) => r,
                     (None, None) => {
-                        if limited && alive {
+                        if limited {
                             errors.push(
                                 format!("{f}.heading_compass_deg"),
-                                "a live UAV under flight limits needs its heading \
-                                 (heading_compass_deg or heading_math_rad)",
+                                "a UAV under flight limits needs its heading \
+                                 (heading_compass_deg or heading_math_rad; a lost one \
+                                 the heading it last flew)",
                             );
                         }
                         0.0
                     }
                 };
                 let speed_mps = u.speed_mps.unwrap_or_else(|| {
-                    if limited && alive {
+                    if limited {
                         errors.push(
                             format!("{f}.speed_mps"),
-                            "a live UAV under flight limits needs its speed",
+                            "a UAV under flight limits needs its speed (a lost one the \
+                             speed it last flew)",
                         );
                     }
                     0.0
@@ -275,6 +279,18 @@ impl MissionStateDto {
         }
         for (s, p) in now.sams.iter_mut().zip(&situation.sams) {
             s.pos = *p;
+        }
+        if !errors.is_empty() {
+            // Every bad field at once: the state's own checks too (those of the time
+            // aside, if the time itself is bad).
+            let bad_time = errors.iter().any(|e| e.field == "elapsed_s");
+            if bad_time {
+                now.step = 1;
+            }
+            let more = now.problems(scenario).into_iter().filter(|e| {
+                !(bad_time && e.field == "elapsed_s") && !errors.iter().any(|f| f.field == e.field)
+            });
+            errors.extend(FieldErrors::from_iter(more.collect::<Vec<_>>()));
         }
         errors.or_ok((now, origin))
     }

@@ -20,7 +20,7 @@ use super::{Cancel, Controller, PlanError};
 pub struct Summary {
     /// The outcome, `None` if the rollout was stopped at the horizon first.
     pub outcome: Option<Outcome>,
-    /// Steps simulated.
+    /// Steps simulated since the rollout's start (a re-plan's start is mid-mission).
     pub steps: u32,
     /// The closest any fighter or jammer came to a live SAM's current engagement range,
     /// km (negative: inside it), over the rollout; `f64::INFINITY` if none was ever

@@ -129,11 +129,17 @@ pub fn rings(mission: &Mission, plan: &Plan) -> Vec<Ring> {
             });
         }
     }
+    // A plan resumed with jamming already on starts jamming at its first point.
+    let jammed_at_start = mission
+        .resumed()
+        .is_some_and(|s| s.sams.iter().any(|m| m.alive && m.jammed));
     let jam_at = plan
         .events
         .iter()
         .find(|e| matches!(e.kind, EventKind::JammingOn { .. }))
-        .map(|e| e.step as usize);
+        .map(|e| e.step.saturating_sub(plan.start_step) as usize)
+        .filter(|_| !jammed_at_start)
+        .or(jammed_at_start.then_some(0));
     for (i, (track, spec)) in plan.tracks.iter().zip(&scenario.uavs).enumerate() {
         let Some(last) = track.len().checked_sub(1) else {
             continue;

@@ -121,6 +121,7 @@ pub fn sample_starts(mission: &Mission, u: &Uncertainty) -> Vec<(Env, Vec<f32>)>
                     for (s, p) in st.sams.iter_mut().zip(&truth.sams) {
                         s.pos = (*p).into();
                     }
+                    crate::sim::engine::update_jamming_quietly(mission.scenario(), &mut st);
                     let (mut env, _, _) = Env::start_at(mission.scenario(), &truth);
                     let obs = env.resume(st).expect("the counts are the mission's");
                     (env, obs)
@@ -142,7 +143,7 @@ pub fn estimate_open_loop(
         sample_starts(mission, u),
         &replay,
         &mut |_, _, _| {},
-        Horizon::Steps(plan.steps),
+        Horizon::Steps(plan.steps - plan.start_step),
         cancel,
     )?;
     let k = summaries.iter().filter(|s| s.succeeded()).count();

@@ -873,7 +873,7 @@ fn open_loop_samples(
         sample_starts(mission, u),
         Base::Direct(Box::new(Replay(plan.actions.clone()))),
         Unchanged,
-        Horizon::Steps(plan.steps),
+        Horizon::Steps(plan.steps - plan.start_step),
         cancel,
     )
 }

@@ -377,7 +377,9 @@ impl<P: Perturb> Lockstep<P> {
             self.perturb.perturb(i, self.step, a);
             let r = self.envs[i].step(a)?;
             let s = &mut self.summaries[i];
-            s.steps = r.info.step;
+            // Steps since the rollout's start (a re-plan starts mid-mission), the unit
+            // of the lockstep's own cap.
+            s.steps = self.envs[i].episode_step();
             s.ret += r.reward;
             s.margin_km = s
                 .margin_km

@@ -172,7 +172,8 @@ pub async fn plan(state: &AppState, job: PlanJob) -> Result<Planned, ApiError> {
         "reason" => failure.unwrap_or("none"),
     )
     .increment(1);
-    metrics::counter!("sead_steps_simulated_total").increment(plan.steps as u64);
+    metrics::counter!("sead_steps_simulated_total")
+        .increment((plan.steps - plan.start_step) as u64);
     if searched.report.searched {
         metrics::counter!("sead_searches_total", "mode" => searched.report.mode.as_str(),
             "found" => if plan.outcome.is_success() { "success" } else { "none" })

@@ -421,7 +421,7 @@ pub fn arc_part(from: Command, to: Command, dt_s: f64, part: f64) -> Vector2<f64
 }
 
 /// Rule 2 without its events, for a state put together mid-mission.
-pub(crate) fn update_jamming_quietly(sc: &Scenario, st: &mut State) {
+pub fn update_jamming_quietly(sc: &Scenario, st: &mut State) {
     update_jamming(sc, st, &mut Vec::new());
 }
 

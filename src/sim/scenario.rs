@@ -135,7 +135,7 @@ impl FlightLimits {
         (speed_mps + a * self.max_accel_mps2 * dt_s).clamp(self.min_speed_mps, max_speed_mps)
     }
 
-    fn problems(&self, uavs: &[UavSpec], out: &mut Vec<String>) {
+    fn problems(&self, uavs: &[UavSpec], dt_s: f64, out: &mut Vec<String>) {
         let f = |x: f64| x.is_finite() && x > 0.0;
         if !(self.max_bank_deg > 0.0 && self.max_bank_deg < 85.0) {
             out.push("flight.max_bank_deg must lie in (0, 85)".to_string());
@@ -145,6 +145,19 @@ impl FlightLimits {
         }
         if !f(self.max_accel_mps2) {
             out.push("flight.max_accel_mps2 must be positive".to_string());
+        }
+        if !out.iter().any(|p| p.starts_with("flight.")) {
+            // A step's turn is taken the short way round, so it must stay below half a
+            // turn even at the slowest speed.
+            let t = self.max_turn_per_step(self.min_speed_mps, dt_s);
+            if t >= std::f64::consts::PI {
+                out.push(format!(
+                    "flight limits allow a turn of {:.0}° in one {dt_s} s step at {} m/s; \
+                     at most 180° can be flown (raise min_speed_mps or lower max_bank_deg)",
+                    t.to_degrees(),
+                    self.min_speed_mps
+                ));
+            }
         }
         for (i, u) in uavs.iter().enumerate() {
             if u.max_speed_mps < self.min_speed_mps {
@@ -378,7 +391,7 @@ impl Scenario {
             }
         }
         if let Some(f) = &self.flight {
-            f.problems(&self.uavs, &mut problems);
+            f.problems(&self.uavs, self.dt_s, &mut problems);
         }
         if self.flight.is_some() != (self.action_frame == ActionFrame::Turn) {
             problems.push(format!(

@@ -199,7 +199,7 @@ impl Underway {
         }
         for (j, s) in self.sams.iter().enumerate() {
             let f = format!("sams[{j}]");
-            check_position(f.clone(), &s.pos, scenario, &mut out);
+            check_position(format!("{f}.position"), &s.pos, scenario, &mut out);
             if s.cooldown_steps > scenario.reengage_steps {
                 out.push(
                     format!("{f}.cooldown_s"),
@@ -224,23 +224,21 @@ impl Underway {
         }
         for (i, (u, spec)) in self.uavs.iter().zip(&scenario.uavs).enumerate() {
             let f = format!("uavs[{i}]");
-            if !u.alive {
-                if !spec.role.expendable() {
-                    out.push(
-                        format!("{f}.alive"),
-                        format!(
-                            "the {} is lost, so the mission has failed: nothing is left to plan",
-                            spec.role.as_str()
-                        ),
-                    );
-                }
-                continue;
+            if !u.alive && !spec.role.expendable() {
+                out.push(
+                    format!("{f}.alive"),
+                    format!(
+                        "the {} is lost, so the mission has failed: nothing is left to plan",
+                        spec.role.as_str()
+                    ),
+                );
             }
-            if !check_position(f.clone(), &u.pos, scenario, &mut out) {
-                continue;
-            }
+            // A lost unit stays where it was lost, and the observations still read its
+            // position (and, under flight limits, its last heading and speed): every
+            // unit is checked alike.
+            let on_map = check_position(format!("{f}.position"), &u.pos, scenario, &mut out);
             if !u.heading_rad.is_finite() {
-                out.push(format!("{f}.heading"), "must be a finite number");
+                out.push(format!("{f}.heading_math_rad"), "must be a finite number");
             }
             let (lo, hi) = match &scenario.flight {
                 Some(fl) => (fl.min_speed_mps, spec.max_speed_mps),
@@ -256,6 +254,9 @@ impl Underway {
                     format!("{f}.speed_mps"),
                     format!("{} m/s is outside [{lo}, {hi}]{why}", u.speed_mps),
                 );
+            }
+            if !u.alive || !on_map {
+                continue;
             }
             for (j, (s, sspec)) in self.sams.iter().zip(&scenario.sams).enumerate() {
                 if !s.alive {

@@ -207,6 +207,12 @@ fn the_loader_reads_the_turn_layout_and_a_limited_scenario_refuses_other_frames(
     let mut bad = Scenario::fighter_decoy();
     bad.action_frame = sead_planner::sim::ActionFrame::Turn;
     assert!(bad.validate().is_err());
+    // Limits that would let a step turn more than half a turn are refused (a step's
+    // turn is flown the short way round).
+    let mut bad = sc.clone();
+    bad.flight.as_mut().unwrap().min_speed_mps = 20.0;
+    let problems = bad.validate().unwrap_err().join("; ");
+    assert!(problems.contains("at most 180°"), "{problems}");
 }
 
 /// The state after `k` steps of `plan` (flown again from its mission).
@@ -335,12 +341,23 @@ fn state_from_answer(answer: &Value, sams: &Value, k: u32, reengage_s: f64) -> V
             .map(|e| e["step"].as_u64().unwrap())
             .max()
     };
-    let decision = answer["decisions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|d| d["step"] == k)
-        .unwrap();
+    // A UAV's last command up to step k (a lost UAV's: the one it was lost flying).
+    let last_command = |i: usize| {
+        answer["decisions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .rev()
+            .filter(|d| d["step"].as_u64().unwrap() <= k as u64)
+            .find_map(|d| {
+                d["commands"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|c| c["uav"] == i)
+            })
+            .cloned()
+    };
     let uavs: Vec<Value> = answer["trajectory"]
         .as_array()
         .unwrap()
@@ -353,12 +370,7 @@ fn state_from_answer(answer: &Value, sams: &Value, k: u32, reengage_s: f64) -> V
                 "position": {"x_km": p["x_km"], "y_km": p["y_km"]},
                 "alive": happened("uav_destroyed", "uav", i).is_none(),
             });
-            if let Some(c) = decision["commands"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .find(|c| c["uav"] == i)
-            {
+            if let Some(c) = last_command(i) {
                 u["heading_math_rad"] = c["heading_math_rad"].clone();
                 u["speed_mps"] = c["speed_mps"].clone();
             }
@@ -430,11 +442,15 @@ async fn the_service_re_plans_from_a_state_read_off_its_own_answer() {
                 .zip(full["trajectory"].as_array().unwrap())
             {
                 let fp = f["points"].as_array().unwrap();
-                assert_eq!(
-                    t["points"].as_array().unwrap()[..],
-                    fp[ks.min(fp.len() - 1)..],
-                    "{name} k={k}: track"
-                );
+                let tp = t["points"].as_array().unwrap();
+                if ks < fp.len() {
+                    assert_eq!(tp[..], fp[ks..], "{name} k={k}: track");
+                } else {
+                    // Lost before step k: the re-plan holds where it was lost, at k.
+                    let at = |p: &Value| (p["x_km"].clone(), p["y_km"].clone());
+                    assert_eq!(tp.len(), 1, "{name} k={k}");
+                    assert_eq!(at(&tp[0]), at(fp.last().unwrap()), "{name} k={k}: lost at");
+                }
             }
         }
     }
@@ -462,8 +478,17 @@ async fn an_impossible_state_is_a_422_that_names_each_field() {
         ),
         (
             json!({"elapsed_s": 40.0, "uavs": [live(70.0, 75.0), {"position": {"x_km": 130.0, "y_km": 30.0}}],
+              "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]}),
+            vec![
+                "state.uavs[0]",
+                "state.uavs[1].position",
+                "state.uavs[1].speed_mps",
+            ],
+        ),
+        (
+            json!({"elapsed_s": 40.0, "uavs": [live(40.0, 40.0), live(30.0, 30.0)],
               "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}, "alive": false}]}),
-            vec!["state.uavs[0]", "state.uavs[1].position", "state.sams"],
+            vec!["state.sams"],
         ),
     ];
     for (state, fields) in cases {

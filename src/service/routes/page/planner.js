@@ -135,15 +135,24 @@ function stateAt(step) {
   const dt = p.dt_s;
   const first = startStep(p);
   const before = S.planBody && S.planBody.state; // the state this plan started from
-  const decision = p.decisions.find((d) => d.step === step);
+  // A UAV's last command up to `step` (a lost UAV's is the one it was lost flying).
+  const lastCommand = (i) => {
+    for (let n = p.decisions.length - 1; n >= 0; n--) {
+      const d = p.decisions[n];
+      if (d.step > step) continue;
+      const c = d.commands.find((c) => c.uav === i);
+      if (c) return c;
+    }
+    return null;
+  };
   const uavs = S.sc.uavs.map((u, i) => {
     const [x, y] = positionAt(i, step);
     const o = { position: { x_km: x, y_km: y }, alive: step < lostAt(i) && !(before && before.uavs[i].alive === false) };
-    const c = decision && decision.commands.find((c) => c.uav === i);
+    const c = lastCommand(i);
     if (c) {
       o.heading_math_rad = c.heading_math_rad;
       o.speed_mps = c.speed_mps;
-    } else if (before && step === first) {
+    } else if (before) {
       for (const f of ["heading_math_rad", "heading_compass_deg", "speed_mps"]) {
         if (before.uavs[i][f] !== undefined) o[f] = before.uavs[i][f];
       }
@@ -157,8 +166,8 @@ function stateAt(step) {
   });
   const reengage = Math.round(S.sc.reengage_s / dt);
   const sams = S.sc.sams.map((_, j) => {
-    const alive = step < samDestroyedAt(j);
-    let cooldown = before && step >= first ? Math.max(0, Math.round(before.sams[j].cooldown_s / dt || 0) - (step - first)) : 0;
+    const alive = step < samDestroyedAt(j) && !(before && before.sams[j].alive === false);
+    let cooldown = before ? Math.max(0, Math.round((before.sams[j].cooldown_s || 0) / dt) - (step - first)) : 0;
     for (const e of p.events) {
       if (e.kind === "sam_engaged" && e.sam === j && e.step <= step) cooldown = Math.max(0, reengage - (step - e.step));
     }
@@ -166,86 +175,6 @@ function stateAt(step) {
     return { position: { x_km: x, y_km: y }, alive, cooldown_s: alive ? cooldown * dt : 0 };
   });
   return { elapsed_s: step * dt, uavs, sams };
-}
-
-function lostAt(i) {
-  const e = S.plan.events.find((e) => e.kind === "uav_destroyed" && e.uav === i);
-  return e ? e.step : Infinity;
-}
-
-function samDestroyedAt(j) {
-  const e = S.plan.events.find((e) => e.kind === "sam_destroyed" && e.sam === j);
-  return e ? e.step : Infinity;
-}
-
-function jammingAt(step) {
-  // Jamming is on between a jamming_on event and the next jamming_off.
-  let on = false;
-  for (const e of S.plan ? S.plan.events : []) {
-    if (e.step > step) break;
-    if (e.kind === "jamming_on") on = true;
-    if (e.kind === "jamming_off") on = false;
-  }
-  return on;
-}
-
-function drawDynamic() {
-  const rings = $("rings");
-  rings.replaceChildren();
-  const planned = !!S.plan;
-  S.sit.sams.forEach(([x, y], j) => {
-    const spec = S.sc.sams[j];
-    el("circle", { class: "ring sam-range", "data-ring": `sam${j}-range`, cx: px(x), cy: py(y), r: spec.range_km * k() }, rings);
-    if (spec.jammed_range_km < spec.range_km) {
-      const jam = el("circle", { class: "ring sam-jammed", "data-ring": `sam${j}-jammed-range`, cx: px(x), cy: py(y), r: spec.jammed_range_km * k() }, rings);
-      if (planned && jammingAt(S.step)) jam.setAttribute("stroke-width", 3);
-    }
-    const g = document.querySelector(`.sam[data-index="${j}"]`);
-    g.setAttribute("transform", `translate(${px(x)} ${py(y)})`);
-    const dead = planned && S.step >= samDestroyedAt(j);
-    g.querySelector("polygon").setAttribute("fill", dead ? "black" : "#d62728");
-    g.setAttribute("data-destroyed", dead);
-  });
-  S.sit.uavs.forEach(([x, y], i) => {
-    const spec = S.sc.uavs[i];
-    const g = document.querySelector(`.unit[data-uav="${i}"]`);
-    g.setAttribute("transform", `translate(${px(x)} ${py(y)})`);
-    const m = document.querySelector(`.marker[data-uav="${i}"]`);
-    let at = [x, y];
-    if (planned) {
-      at = positionAt(i, S.step);
-      m.setAttribute("transform", `translate(${px(at[0]).toFixed(2)} ${py(at[1]).toFixed(2)})`);
-      m.setAttribute("visibility", "visible");
-      m.setAttribute("data-x-km", at[0].toFixed(3));
-      m.setAttribute("data-y-km", at[1].toFixed(3));
-      m.classList.toggle("dead", S.step >= lostAt(i));
-    } else {
-      m.setAttribute("visibility", "hidden");
-    }
-    if (spec.range_km > 0) {
-      el("circle", { class: "ring unit-range", "data-ring": `uav${i}-${spec.role === "fighter" ? "attack" : "jam"}-range`,
-        cx: px(at[0]), cy: py(at[1]), r: spec.range_km * k(), stroke: COLOURS[spec.role] }, rings);
-    }
-  });
-  drawUnitsTable(true);
-  drawPlayback();
-}
-
-function drawTracks() {
-  const tracks = $("tracks");
-  const marks = $("event-marks");
-  tracks.replaceChildren();
-  marks.replaceChildren();
-  if (!S.plan) return;
-  for (const t of S.plan.trajectory) {
-    const pts = t.points.map((p) => `${px(p.x_km).toFixed(1)},${py(p.y_km).toFixed(1)}`).join(" ");
-    el("polyline", { class: "track", "data-uav": t.uav, points: pts, stroke: COLOURS[t.role] || "#333" }, tracks);
-  }
-  // The milestones, where the server says they happened (every event carries x_km, y_km).
-  for (const e of S.plan.events) {
-    if (!MARKED_EVENTS.has(e.kind)) continue;
-    el("circle", { class: "event-mark", "data-kind": e.kind, cx: px(e.x_km), cy: py(e.y_km), r: 8 }, marks);
-  }
 }
 
 // ---- side panel -----------------------------------------------------------------
