@@ -288,7 +288,9 @@ impl MissionStateDto {
                 now.step = 1;
             }
             let more = now.problems(scenario).into_iter().filter(|e| {
-                !(bad_time && e.field == "elapsed_s") && !errors.iter().any(|f| f.field == e.field)
+                let known = errors.iter().any(|f| f.field == e.field);
+                let time = bad_time && e.field == "elapsed_s";
+                !known && !time
             });
             errors.extend(FieldErrors::from_iter(more.collect::<Vec<_>>()));
         }
