@@ -630,8 +630,22 @@ async fn scenarios_and_the_planning_page() {
         .iter()
         .map(|s| s["name"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["fighter-decoy", "fighter-jammer"]);
-    let fj = &scenarios[1];
+    assert_eq!(
+        names,
+        [
+            "fighter-decoy",
+            "fighter-decoy-fixed-wing",
+            "fighter-jammer",
+            "fighter-jammer-fixed-wing"
+        ]
+    );
+    let fj = &scenarios[2];
+    assert!(fj.get("flight").is_none(), "the paper's kinematics: {fj}");
+    assert_eq!(fj["reengage_s"], 40.0);
+    assert_eq!(
+        scenarios[3]["flight"],
+        json!({"max_bank_deg": 60.0, "min_speed_mps": 80.0, "max_accel_mps2": 5.0, "start_speed_mps": 150.0})
+    );
     assert_eq!(fj["sams"][0]["range_km"], 40.0);
     assert_eq!(fj["sams"][0]["jammed_range_km"], 25.0);
     assert_eq!(fj["uavs"][1]["role"], "jammer");
