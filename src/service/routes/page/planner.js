@@ -177,6 +177,86 @@ function stateAt(step) {
   return { elapsed_s: step * dt, uavs, sams };
 }
 
+function lostAt(i) {
+  const e = S.plan.events.find((e) => e.kind === "uav_destroyed" && e.uav === i);
+  return e ? e.step : Infinity;
+}
+
+function samDestroyedAt(j) {
+  const e = S.plan.events.find((e) => e.kind === "sam_destroyed" && e.sam === j);
+  return e ? e.step : Infinity;
+}
+
+function jammingAt(step) {
+  // Jamming is on between a jamming_on event and the next jamming_off.
+  let on = false;
+  for (const e of S.plan ? S.plan.events : []) {
+    if (e.step > step) break;
+    if (e.kind === "jamming_on") on = true;
+    if (e.kind === "jamming_off") on = false;
+  }
+  return on;
+}
+
+function drawDynamic() {
+  const rings = $("rings");
+  rings.replaceChildren();
+  const planned = !!S.plan;
+  S.sit.sams.forEach(([x, y], j) => {
+    const spec = S.sc.sams[j];
+    el("circle", { class: "ring sam-range", "data-ring": `sam${j}-range`, cx: px(x), cy: py(y), r: spec.range_km * k() }, rings);
+    if (spec.jammed_range_km < spec.range_km) {
+      const jam = el("circle", { class: "ring sam-jammed", "data-ring": `sam${j}-jammed-range`, cx: px(x), cy: py(y), r: spec.jammed_range_km * k() }, rings);
+      if (planned && jammingAt(S.step)) jam.setAttribute("stroke-width", 3);
+    }
+    const g = document.querySelector(`.sam[data-index="${j}"]`);
+    g.setAttribute("transform", `translate(${px(x)} ${py(y)})`);
+    const dead = planned && S.step >= samDestroyedAt(j);
+    g.querySelector("polygon").setAttribute("fill", dead ? "black" : "#d62728");
+    g.setAttribute("data-destroyed", dead);
+  });
+  S.sit.uavs.forEach(([x, y], i) => {
+    const spec = S.sc.uavs[i];
+    const g = document.querySelector(`.unit[data-uav="${i}"]`);
+    g.setAttribute("transform", `translate(${px(x)} ${py(y)})`);
+    const m = document.querySelector(`.marker[data-uav="${i}"]`);
+    let at = [x, y];
+    if (planned) {
+      at = positionAt(i, S.step);
+      m.setAttribute("transform", `translate(${px(at[0]).toFixed(2)} ${py(at[1]).toFixed(2)})`);
+      m.setAttribute("visibility", "visible");
+      m.setAttribute("data-x-km", at[0].toFixed(3));
+      m.setAttribute("data-y-km", at[1].toFixed(3));
+      m.classList.toggle("dead", S.step >= lostAt(i));
+    } else {
+      m.setAttribute("visibility", "hidden");
+    }
+    if (spec.range_km > 0) {
+      el("circle", { class: "ring unit-range", "data-ring": `uav${i}-${spec.role === "fighter" ? "attack" : "jam"}-range`,
+        cx: px(at[0]), cy: py(at[1]), r: spec.range_km * k(), stroke: COLOURS[spec.role] }, rings);
+    }
+  });
+  drawUnitsTable(true);
+  drawPlayback();
+}
+
+function drawTracks() {
+  const tracks = $("tracks");
+  const marks = $("event-marks");
+  tracks.replaceChildren();
+  marks.replaceChildren();
+  if (!S.plan) return;
+  for (const t of S.plan.trajectory) {
+    const pts = t.points.map((p) => `${px(p.x_km).toFixed(1)},${py(p.y_km).toFixed(1)}`).join(" ");
+    el("polyline", { class: "track", "data-uav": t.uav, points: pts, stroke: COLOURS[t.role] || "#333" }, tracks);
+  }
+  // The milestones, where the server says they happened (every event carries x_km, y_km).
+  for (const e of S.plan.events) {
+    if (!MARKED_EVENTS.has(e.kind)) continue;
+    el("circle", { class: "event-mark", "data-kind": e.kind, cx: px(e.x_km), cy: py(e.y_km), r: 8 }, marks);
+  }
+}
+
 // ---- side panel -----------------------------------------------------------------
 
 function drawUnitsTable(valuesOnly) {
