@@ -26,6 +26,10 @@ pub struct TrainArgs {
     /// Environment steps (overrides the config file).
     #[arg(long)]
     pub total_steps: Option<u64>,
+    /// A finished run directory to fine-tune from (overrides the config file's
+    /// `init_from`).
+    #[arg(long)]
+    pub init_from: Option<PathBuf>,
     /// Run directory: config.toml, metrics.csv, checkpoint.json, eval.json, policy.json.
     #[arg(long)]
     pub out: PathBuf,
@@ -130,6 +134,9 @@ fn config(args: &TrainArgs) -> Result<TrainConfig> {
     }
     if let Some(t) = args.total_steps {
         cfg.total_steps = t;
+    }
+    if let Some(d) = &args.init_from {
+        cfg.init_from = Some(d.clone());
     }
     Ok(cfg)
 }

@@ -267,6 +267,70 @@ impl ActorCritic {
         z
     }
 
+    /// The same function with wider hidden layers (Chen et al., 2016, "Net2Net":
+    /// Net2WiderNet): each new unit of a layer copies an existing one (unit `j` copies
+    /// `j mod width`), and the next layer's weights out of a copied unit are split among
+    /// its copies in random positive shares that sum to one, so the outputs are unchanged
+    /// (up to rounding) while the copies, weighted differently, learn apart. `hidden`
+    /// must have this network's depth and no narrower layer.
+    pub fn widened(&self, hidden: &[usize], rng: &mut Rng) -> Result<ActorCritic, String> {
+        let old: Vec<usize> = self.actor.iter().map(|d| d.n_out).collect();
+        if hidden.len() != old.len() || hidden.iter().zip(&old).any(|(n, o)| n < o) {
+            return Err(format!(
+                "cannot widen hidden layers {old:?} to {hidden:?}: same depth, no narrower layer"
+            ));
+        }
+        let mut net = self.clone();
+        let mut widen = |layers: &mut Vec<Dense>, head_ins: &mut [&mut Dense]| {
+            for (i, &h) in hidden.iter().enumerate() {
+                let w0 = layers[i].n_out;
+                if h == w0 {
+                    continue;
+                }
+                let src = |j: usize| j % w0;
+                // Shares of each new unit in its original's outgoing weights.
+                let raw: Vec<f64> = (0..h).map(|_| rng.range(0.5, 1.5)).collect();
+                let mut total = vec![0.0f64; w0];
+                (0..h).for_each(|j| total[src(j)] += raw[j]);
+                let share: Vec<f32> = (0..h).map(|j| (raw[j] / total[src(j)]) as f32).collect();
+                let l = &layers[i];
+                let mut wide = Dense::zeros(l.n_in, h);
+                for j in 0..h {
+                    let s = src(j);
+                    wide.w[j * l.n_in..(j + 1) * l.n_in]
+                        .copy_from_slice(&l.w[s * l.n_in..(s + 1) * l.n_in]);
+                    wide.b[j] = l.b[s];
+                }
+                layers[i] = wide;
+                let split = |next: &Dense| {
+                    let mut d = Dense::zeros(h, next.n_out);
+                    d.b.copy_from_slice(&next.b);
+                    for o in 0..next.n_out {
+                        for j in 0..h {
+                            d.w[o * h + j] = next.w[o * w0 + src(j)] * share[j];
+                        }
+                    }
+                    d
+                };
+                if i + 1 < layers.len() {
+                    layers[i + 1] = split(&layers[i + 1]);
+                } else {
+                    for head in head_ins.iter_mut() {
+                        **head = split(head);
+                    }
+                }
+            }
+        };
+        match &mut net.critic {
+            None => widen(&mut net.actor, &mut [&mut net.mu_head, &mut net.v_head]),
+            Some(critic) => {
+                widen(&mut net.actor, &mut [&mut net.mu_head]);
+                widen(critic, &mut [&mut net.v_head]);
+            }
+        }
+        Ok(net)
+    }
+
     /// Hidden widths and sharing of this network.
     pub fn shape(&self) -> NetShape {
         NetShape {

@@ -22,18 +22,25 @@ pub struct ModelFiles {
     pub card: PathBuf,
 }
 
-/// The algorithm a model records: the trainer's (`ppo`, `a2c`, `trpo`), with `+bc`
-/// after a behaviour-cloning warm start from the scripted tactic and `+exit` with
-/// search-guided training (so a model that learned without the tactic never says `bc`).
+/// The algorithm a model records: the trainer's (`ppo`, `a2c`, `trpo`; left out when
+/// `rl` is off), with `+bc` after a behaviour-cloning warm start from the scripted
+/// tactic, `+exit` with search-guided training (so a model that learned without the
+/// tactic never says `bc`) and `+tuned` when it started from another run's network.
 pub fn algorithm_name(cfg: &TrainConfig) -> String {
-    let mut name = cfg.algorithm.as_str().to_string();
+    let mut parts = Vec::new();
+    if cfg.rl {
+        parts.push(cfg.algorithm.as_str());
+    }
     if cfg.bc_steps > 0 {
-        name += "+bc";
+        parts.push("bc");
     }
     if cfg.exit.every > 0 {
-        name += "+exit";
+        parts.push("exit");
     }
-    name
+    if cfg.init_from.is_some() {
+        parts.push("tuned");
+    }
+    parts.join("+")
 }
 
 /// The metadata embedded in the exported model of `state`: the scenario's contract,
@@ -104,6 +111,12 @@ pub fn model_card(
         cfg.scenario,
         algorithm_name(cfg)
     );
+    if let Some(dir) = &cfg.init_from {
+        s += &format!(
+            "- fine-tuned (beyond the paper): started from the exported network of the run `{}`\n",
+            dir.display()
+        );
+    }
     if cfg.bc_steps > 0 {
         s += &format!(
             "- warm start (beyond the paper): behaviour cloning of the scripted tactic on {} transitions × {} epochs before RL\n",
@@ -126,6 +139,9 @@ pub fn model_card(
                 "; over the run {} starts drawn, {} searched, {} solved",
                 e.drawn, e.searched, e.solved
             );
+            if cfg.exit.anchor {
+                s += &format!(", {} wins of the policy kept as labels", e.anchored);
+            }
         }
         s += "\n";
     }

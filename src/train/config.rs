@@ -211,6 +211,18 @@ pub struct TrainConfig {
     /// Beyond the paper: search-guided training (expert iteration), off unless
     /// `exit.every > 0`; see [`super::exit`].
     pub exit: ExitConfig,
+    /// Beyond the paper: fine-tuning. A finished run directory whose exported network
+    /// (the best one, with its `keep_best`) and normalisation statistics this run starts
+    /// from, instead of a fresh initialisation; its noise is the source's (at most `log_std_max`), its
+    /// optimiser, schedules and search buffer start afresh. The source must have this
+    /// run's observation layout, action frame and scenario dimensions, and the depth of
+    /// this run's hidden layers; wider layers are grown from it without changing what
+    /// it computes (`ActorCritic::widened`).
+    pub init_from: Option<std::path::PathBuf>,
+    /// Run the algorithm's own update every round (off: only the search-guided steps
+    /// learn, a pure distillation of the search; needs `exit.every > 0`). The rollouts
+    /// still run, for the normalisation statistics and the training metrics.
+    pub rl: bool,
 }
 
 impl Default for TrainConfig {
@@ -256,6 +268,8 @@ impl Default for TrainConfig {
             dagger_steps: 100_000,
             dagger_epochs: 3,
             exit: ExitConfig::default(),
+            init_from: None,
+            rl: true,
         }
     }
 }
@@ -358,6 +372,9 @@ impl TrainConfig {
         }
         if self.hidden.is_empty() {
             p.push("hidden needs at least one layer");
+        }
+        if !self.rl && self.exit.every == 0 {
+            p.push("rl = false needs exit.every > 0 (nothing else would learn)");
         }
         if self.algorithm == Algorithm::Trpo && self.tricks.shared_trunk {
             p.push("trpo needs tricks.shared_trunk = false (its natural gradient is for the policy alone)");

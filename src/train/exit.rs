@@ -47,6 +47,10 @@ pub struct ExitConfig {
     /// Also search from starts the policy wins, when its mission is longer than this
     /// many times the physical lower bound (0 = only failures).
     pub slow_factor: f64,
+    /// Also label the plans the policy already wins with its own actions
+    /// (self-imitation), so that the supervised steps hold what works instead of pulling
+    /// the network towards the hard cases alone.
+    pub anchor: bool,
     /// Supervised minibatch steps on the buffer after every round.
     pub minibatches: usize,
     /// Labelled transitions kept at most (oldest dropped first).
@@ -65,6 +69,7 @@ impl Default for ExitConfig {
             temperature: 3.0,
             best: false,
             slow_factor: 0.0,
+            anchor: false,
             minibatches: 8,
             buffer: 50_000,
             lr: 3e-4,
@@ -89,6 +94,9 @@ pub struct ExitState {
     pub solved: u64,
     /// Starts drawn over the run.
     pub drawn: u64,
+    /// Wins of the policy kept as labels over the run (with `anchor`).
+    #[serde(default)]
+    pub anchored: u64,
 }
 
 /// What one search round did.
@@ -98,6 +106,8 @@ pub struct ExitRound {
     pub drawn: usize,
     /// Starts searched (failed or slow).
     pub searched: usize,
+    /// Wins of the policy kept as labels (with `anchor`).
+    pub anchored: usize,
     /// Searches that found a success.
     pub solved: usize,
 }
@@ -113,6 +123,7 @@ impl ExitState {
             searched: 0,
             solved: 0,
             drawn: 0,
+            anchored: 0,
         }
     }
 
@@ -147,6 +158,10 @@ pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
                     remaining_steps(mission.scenario(), env.state())
                 };
         if plan.outcome == Outcome::Success && !slow {
+            if cfg.anchor {
+                out.anchored += 1;
+                add_labels(&mut ex, &mission, &plan.actions);
+            }
             continue;
         }
         out.searched += 1;
@@ -170,16 +185,7 @@ pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
             continue;
         }
         out.solved += 1;
-        // Replay the found plan to label each observation with the action flown.
-        let frame = mission.scenario().action_frame;
-        let (mut env, mut obs, _) = Env::start(&mission);
-        for a in &found.actions {
-            ex.obs.extend_from_slice(&obs);
-            ex.actions
-                .extend(a.iter().enumerate().map(|(j, &v)| label(frame, j, v)));
-            let r = env.step(a).expect("the plan's actions fit its scenario");
-            obs = r.obs;
-        }
+        add_labels(&mut ex, &mission, &found.actions);
     }
     let d = st.net.obs_dim;
     let a_dim = st.net.act_dim;
@@ -191,8 +197,22 @@ pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
     ex.drawn += out.drawn as u64;
     ex.searched += out.searched as u64;
     ex.solved += out.solved as u64;
+    ex.anchored += out.anchored as u64;
     st.exit = Some(ex);
     Ok(out)
+}
+
+/// Replays `actions` on `mission` to label each observation with the action flown.
+fn add_labels(ex: &mut ExitState, mission: &Mission, actions: &[Vec<f32>]) {
+    let frame = mission.scenario().action_frame;
+    let (mut env, mut obs, _) = Env::start(mission);
+    for a in actions {
+        ex.obs.extend_from_slice(&obs);
+        ex.actions
+            .extend(a.iter().enumerate().map(|(j, &v)| label(frame, j, v)));
+        let r = env.step(a).expect("the plan's actions fit its scenario");
+        obs = r.obs;
+    }
 }
 
 /// A flown action as a label in the network's output range: headings (even

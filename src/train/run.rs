@@ -184,8 +184,87 @@ fn env_scenarios(cfg: &TrainConfig, base: &Scenario) -> Vec<Scenario> {
         .collect()
 }
 
+/// The network and normalisation statistics a fine-tuning run starts from: the exported
+/// network of the finished run in `dir`, checked against the fresh network `fresh` this
+/// run would otherwise start with. The statistics are rebuilt from the normalisation
+/// frozen into that network (with the source's sample counts), so the first round sees
+/// exactly the inputs and value scale the exported network was evaluated with.
+fn initial_from(
+    cfg: &TrainConfig,
+    dir: &Path,
+    fresh: &ActorCritic,
+) -> Result<(ActorCritic, RunningStats, RunningStats)> {
+    let src = load_checkpoint(&RunDir(dir.to_path_buf()).checkpoint())
+        .with_context(|| format!("init_from = {}", dir.display()))?;
+    let mut p = Vec::new();
+    if !src.finished() {
+        p.push(format!(
+            "it stopped at round {} of {}",
+            src.round,
+            src.cfg.num_rounds()
+        ));
+    }
+    if src.cfg.observation != cfg.observation {
+        p.push(format!(
+            "its observation is `{}`, this run's `{}`",
+            src.cfg.observation.name(),
+            cfg.observation.name()
+        ));
+    }
+    if src.cfg.action_frame != cfg.action_frame {
+        p.push(format!(
+            "its action frame is `{}`, this run's `{}`",
+            src.cfg.action_frame.as_str(),
+            cfg.action_frame.as_str()
+        ));
+    }
+    if (src.net.obs_dim, src.net.act_dim) != (fresh.obs_dim, fresh.act_dim) {
+        p.push(format!(
+            "its network maps {} inputs to {} actions, this scenario's {} to {}",
+            src.net.obs_dim, src.net.act_dim, fresh.obs_dim, fresh.act_dim
+        ));
+    }
+    let widenable = src.cfg.hidden.len() == cfg.hidden.len()
+        && src.cfg.hidden.iter().zip(&cfg.hidden).all(|(o, n)| o <= n);
+    if !widenable || src.cfg.tricks.shared_trunk != cfg.tricks.shared_trunk {
+        p.push(format!(
+            "its hidden layers are {:?} (shared trunk {}), this run's {:?} ({}): the depth and the sharing must match, and no layer may be narrower",
+            src.cfg.hidden, src.cfg.tricks.shared_trunk, cfg.hidden, cfg.tricks.shared_trunk
+        ));
+    }
+    if src.cfg.tricks.obs_norm != cfg.tricks.obs_norm
+        || src.cfg.tricks.value_norm != cfg.tricks.value_norm
+    {
+        p.push("its normalisation tricks differ from this run's".into());
+    }
+    if !p.is_empty() {
+        anyhow::bail!(
+            "init_from = {}: cannot fine-tune from it: {}",
+            dir.display(),
+            p.join("; ")
+        );
+    }
+    let net = src
+        .final_net()
+        .widened(&cfg.hidden, &mut Rng::derive(cfg.seed, 6))
+        .map_err(anyhow::Error::msg)?;
+    // `RunningStats::std_f32` adds 1e-8 to the variance; taken off here, the first
+    // round's standard deviations come back as the frozen ones.
+    let stats = |mean: &[f32], std: &[f32], count: f64| RunningStats {
+        mean: mean.iter().map(|&m| m as f64).collect(),
+        var: std
+            .iter()
+            .map(|&s| ((s as f64).powi(2) - 1e-8).max(0.0))
+            .collect(),
+        count,
+    };
+    let obs_stats = stats(&net.obs_mean, &net.obs_std, src.obs_stats.count);
+    let ret_stats = stats(&[net.value_offset], &[net.value_scale], src.ret_stats.count);
+    Ok((net, obs_stats, ret_stats))
+}
+
 impl TrainerState {
-    /// A fresh run.
+    /// A fresh run (or, with `init_from`, a fine-tuning run).
     pub fn new(cfg: TrainConfig) -> Result<TrainerState> {
         cfg.validate().map_err(anyhow::Error::msg)?;
         let base = base_scenario(&cfg)?;
@@ -204,15 +283,21 @@ impl TrainerState {
             cfg.tricks.orthogonal_init,
             &mut init_rng,
         );
-        net.log_std.iter_mut().for_each(|l| *l = cfg.init_log_std);
         // Speeds are the odd action components.
         for b in net.mu_head.b.iter_mut().skip(1).step_by(2) {
             *b = cfg.init_speed;
         }
+        let mut obs_stats = RunningStats::new(base.obs_dim());
+        let mut ret_stats = RunningStats::new(1);
+        net.log_std.iter_mut().for_each(|l| *l = cfg.init_log_std);
+        if let Some(dir) = &cfg.init_from {
+            (net, obs_stats, ret_stats) = initial_from(&cfg, dir, &net)?;
+            super::common::clamp_log_std(&mut net, cfg.log_std_max);
+        }
         let adam = Adam::new(&net.param_slices());
         Ok(TrainerState {
-            obs_stats: RunningStats::new(base.obs_dim()),
-            ret_stats: RunningStats::new(1),
+            obs_stats,
+            ret_stats,
             rng: Rng::derive(cfg.seed, 3),
             net,
             adam,
@@ -261,6 +346,7 @@ impl TrainerState {
             ret.clone()
         };
         let stats: LossStats = match cfg.algorithm {
+            _ if !cfg.rl => LossStats::default(),
             Algorithm::Ppo => super::ppo::update(self, &rollout, &adv, &targets, frac),
             Algorithm::A2c => super::a2c::update(self, &rollout, &adv, &targets, frac),
             Algorithm::Trpo => super::trpo::update(self, &rollout, &adv, &targets, frac),

@@ -416,3 +416,74 @@ fn schedules_stop_at_their_floors_and_the_noise_at_its_ceiling() {
         st.net.log_std
     );
 }
+
+#[test]
+fn distilling_the_search_alone_learns_to_win_and_then_keeps_the_wins() {
+    // No reinforcement-learning update: only the search's labels move the network.
+    let mut cfg = exit_config();
+    cfg.scenario = "fighter-jammer".into();
+    cfg.randomisation = TrainRandomisation::None;
+    cfg.rl = false;
+    cfg.keep_best = false;
+    cfg.eval_every = 0;
+    cfg.total_steps = 10 * 1024;
+    cfg.exit.every = 1;
+    cfg.exit.starts = 2;
+    cfg.exit.anchor = true;
+    cfg.exit.minibatches = 64;
+    cfg.exit.lr = 1e-3;
+    let dir = tempfile::tempdir().unwrap();
+    let before = TrainerState::new(cfg.clone()).unwrap();
+    let sc = sead_planner::train::run::base_scenario(&cfg).unwrap();
+    let nominal = sead_planner::sim::Situation::nominal(&sc);
+    assert_ne!(
+        plan(&sc, &nominal, &before.export_net()).unwrap().outcome,
+        Outcome::Success,
+        "the untrained policy fails the nominal start"
+    );
+    let st = train(before, dir.path(), false).unwrap();
+    let ex = st.exit.as_ref().unwrap();
+    assert_eq!(ex.drawn, 10 * 2);
+    assert_eq!(
+        ex.searched + ex.anchored,
+        ex.drawn,
+        "every start searched or kept"
+    );
+    assert!(
+        ex.solved > 0 && ex.anchored > 0,
+        "solved {}, anchored {}",
+        ex.solved,
+        ex.anchored
+    );
+    assert_eq!(
+        plan(&sc, &nominal, &st.export_net()).unwrap().outcome,
+        Outcome::Success,
+        "distilled onto the search's plans, the policy wins the start itself"
+    );
+    assert_eq!(
+        sead_planner::train::artifact::algorithm_name(&st.cfg),
+        "exit"
+    );
+
+    // The value head is left alone, and without labels nothing moves at all.
+    assert_eq!(
+        st.net.v_head,
+        TrainerState::new(cfg.clone()).unwrap().net.v_head
+    );
+    let mut still = cfg.clone();
+    still.exit.minibatches = 0;
+    let d2 = tempfile::tempdir().unwrap();
+    let unmoved = train(TrainerState::new(still.clone()).unwrap(), d2.path(), false).unwrap();
+    assert_eq!(
+        unmoved.net.param_slices().concat(),
+        TrainerState::new(still)
+            .unwrap()
+            .net
+            .param_slices()
+            .concat()
+    );
+    // Switching both learners off is refused by name.
+    let mut idle = cfg;
+    idle.exit.every = 0;
+    assert!(idle.validate().unwrap_err().contains("rl = false"));
+}

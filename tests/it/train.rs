@@ -261,3 +261,78 @@ fn behaviour_cloning_with_dagger_clones_the_scripted_tactic() {
     sead_planner::train::bc::warm_start(&mut again).unwrap();
     assert_eq!(bits(&again), bits(&st));
 }
+
+#[test]
+fn fine_tuning_starts_from_a_finished_run_and_wider_layers_compute_the_same() {
+    let src_cfg = easy(Algorithm::Ppo, 4 * 1024);
+    let (src_dir, part_dir) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let src = train(
+        TrainerState::new(src_cfg.clone()).unwrap(),
+        src_dir.path(),
+        false,
+    )
+    .unwrap();
+    let want = src.final_net();
+    let sc = base_scenario(&src_cfg).unwrap();
+    let mut env = sead_planner::sim::Env::new(sc.clone()).unwrap();
+    let obs: Vec<f32> = (0..32).flat_map(|i| env.reset(Some(i)).0).collect();
+    let reference = want.forward(&obs);
+
+    // The same shape: the source's exported network, bit for bit, normalisation included.
+    let mut tune = easy(Algorithm::Ppo, 2 * 1024);
+    tune.init_from = Some(src_dir.path().to_path_buf());
+    let same = TrainerState::new(tune.clone()).unwrap().export_net();
+    assert_eq!(same, want);
+
+    // Wider layers: the same function (to rounding), and a run that trains from it.
+    tune.hidden = vec![96, 80];
+    let wide = TrainerState::new(tune.clone()).unwrap().export_net();
+    assert_eq!(wide.shape().hidden, vec![96, 80]);
+    let out = wide.forward(&obs);
+    let max_diff = |a: &[f32], b: &[f32]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max)
+    };
+    let (da, dv) = (
+        max_diff(&out.action, &reference.action),
+        max_diff(&out.value, &reference.value),
+    );
+    assert!(da <= 1e-4 && dv <= 1e-3, "|Δaction| {da}, |Δvalue| {dv}");
+    let (d1, d2) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let a = train(TrainerState::new(tune.clone()).unwrap(), d1.path(), false).unwrap();
+    let b = train(TrainerState::new(tune.clone()).unwrap(), d2.path(), false).unwrap();
+    assert_eq!(bits(&a), bits(&b), "fine-tuning is deterministic too");
+    assert!(a.net.param_slices().concat().iter().all(|x| x.is_finite()));
+    assert_ne!(bits(&a), bits(&TrainerState::new(tune.clone()).unwrap()));
+    assert_eq!(
+        sead_planner::train::artifact::algorithm_name(&a.cfg),
+        "ppo+tuned"
+    );
+
+    // What cannot be fine-tuned from is refused, with the reason.
+    let refused = |c: TrainConfig| TrainerState::new(c).err().unwrap().to_string();
+    let mut narrow = tune.clone();
+    narrow.hidden = vec![32, 64];
+    assert!(refused(narrow).contains("no layer may be narrower"));
+    let mut deeper = tune.clone();
+    deeper.hidden = vec![64, 64, 64];
+    assert!(refused(deeper).contains("depth"));
+    let mut other = tune.clone();
+    other.observation = sead_planner::sim::ObsLayout::Ego;
+    assert!(refused(other).contains("its observation is `markov`, this run's `ego`"));
+    train_until(
+        TrainerState::new(src_cfg.clone()).unwrap(),
+        part_dir.path(),
+        false,
+        Some(2),
+    )
+    .unwrap();
+    let mut unfinished = tune.clone();
+    unfinished.init_from = Some(part_dir.path().to_path_buf());
+    assert!(refused(unfinished).contains("it stopped at round 2 of 4"));
+    let mut missing = tune;
+    missing.init_from = Some(part_dir.path().join("nowhere"));
+    assert!(refused(missing).contains("init_from"));
+}
