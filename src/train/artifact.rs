@@ -139,6 +139,12 @@ pub fn model_card(
                 "; over the run {} starts drawn, {} searched, {} solved",
                 e.drawn, e.searched, e.solved
             );
+            if !cfg.exit.rewind.is_empty() {
+                s += &format!(
+                    " ({} of them from the policy's own plan rewound {:?} steps before its failure)",
+                    e.rewound, cfg.exit.rewind
+                );
+            }
             if cfg.exit.anchor {
                 s += &format!(", {} wins of the policy kept as labels", e.anchored);
             }

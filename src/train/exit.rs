@@ -26,6 +26,7 @@ use crate::planner::{plan_mission, Cancel};
 use crate::rng::Rng;
 use crate::sim::bound::remaining_steps;
 use crate::sim::randomise::sample_situation;
+use crate::sim::situation::Underway;
 use crate::sim::{ActionFrame, Env, Mission, Outcome};
 
 /// Settings of search-guided training.
@@ -51,6 +52,11 @@ pub struct ExitConfig {
     /// (self-imitation), so that the supervised steps hold what works instead of pulling
     /// the network towards the hard cases alone.
     pub anchor: bool,
+    /// Where the policy fails, first search from its own plan rewound this many steps
+    /// before the failure (in order; the policy's steps up to there are kept), so the
+    /// labels correct the states the policy itself reaches; then, if none of those is
+    /// solved, from the start. Empty: from the start only.
+    pub rewind: Vec<usize>,
     /// Supervised minibatch steps on the buffer after every round.
     pub minibatches: usize,
     /// Labelled transitions kept at most (oldest dropped first).
@@ -70,6 +76,7 @@ impl Default for ExitConfig {
             best: false,
             slow_factor: 0.0,
             anchor: false,
+            rewind: Vec::new(),
             minibatches: 8,
             buffer: 50_000,
             lr: 3e-4,
@@ -97,6 +104,9 @@ pub struct ExitState {
     /// Wins of the policy kept as labels over the run (with `anchor`).
     #[serde(default)]
     pub anchored: u64,
+    /// Of the solved, those solved from a rewind point over the run (with `rewind`).
+    #[serde(default)]
+    pub rewound: u64,
 }
 
 /// What one search round did.
@@ -108,6 +118,8 @@ pub struct ExitRound {
     pub searched: usize,
     /// Wins of the policy kept as labels (with `anchor`).
     pub anchored: usize,
+    /// Of the solved, those solved from a rewind point (with `rewind`).
+    pub rewound: usize,
     /// Searches that found a success.
     pub solved: usize,
 }
@@ -124,6 +136,7 @@ impl ExitState {
             solved: 0,
             drawn: 0,
             anchored: 0,
+            rewound: 0,
         }
     }
 
@@ -179,6 +192,14 @@ pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
             time_limit: None,
             robust: None,
         };
+        if !slow {
+            if let Some(actions) = rewound_fix(&mission, &plan.actions, &cfg.rewind, &net, &opts)? {
+                out.solved += 1;
+                out.rewound += 1;
+                add_labels(&mut ex, &mission, &actions);
+                continue;
+            }
+        }
         let searched = plan_with_search(&mission, &net, Some(&log_std), &opts, &Cancel::new())?;
         let found = searched.plan;
         if found.outcome != Outcome::Success || (slow && found.steps >= plan.steps) {
@@ -198,8 +219,40 @@ pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
     ex.searched += out.searched as u64;
     ex.solved += out.solved as u64;
     ex.anchored += out.anchored as u64;
+    ex.rewound += out.rewound as u64;
     st.exit = Some(ex);
     Ok(out)
+}
+
+/// The first success the search finds from the policy's failed plan `actions` rewound
+/// `rewind[i]` steps, as the whole plan from the start (the policy's steps, then the
+/// search's); `None` when no rewind point is solved (or none is a valid mission state).
+fn rewound_fix(
+    mission: &Mission,
+    actions: &[Vec<f32>],
+    rewind: &[usize],
+    net: &crate::policy::ActorCritic,
+    opts: &SearchOptions,
+) -> anyhow::Result<Option<Vec<Vec<f32>>>> {
+    for &k in rewind {
+        let Some(keep) = actions.len().checked_sub(k).filter(|&n| n > 0 && k > 0) else {
+            continue;
+        };
+        let (mut env, _, _) = Env::start(mission);
+        if actions[..keep].iter().any(|a| env.step(a).is_err()) {
+            continue;
+        }
+        let now = Underway::of_state(env.state());
+        let Ok(tail) = Mission::resume(mission.scenario().clone(), &now) else {
+            continue;
+        };
+        let found =
+            plan_with_search(&tail, net, Some(&net.log_std), opts, &Cancel::new())?.plan;
+        if found.outcome == Outcome::Success {
+            return Ok(Some([&actions[..keep], &found.actions[..]].concat()));
+        }
+    }
+    Ok(None)
 }
 
 /// Replays `actions` on `mission` to label each observation with the action flown.
@@ -207,10 +260,12 @@ fn add_labels(ex: &mut ExitState, mission: &Mission, actions: &[Vec<f32>]) {
     let frame = mission.scenario().action_frame;
     let (mut env, mut obs, _) = Env::start(mission);
     for a in actions {
+        // A plan's actions fit its scenario and a resumed tail flies as it did (the
+        // re-planning invariant); a step refused all the same ends the labels there.
+        let Ok(r) = env.step(a) else { break };
         ex.obs.extend_from_slice(&obs);
         ex.actions
             .extend(a.iter().enumerate().map(|(j, &v)| label(frame, j, v)));
-        let r = env.step(a).expect("the plan's actions fit its scenario");
         obs = r.obs;
     }
 }
