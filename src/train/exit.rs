@@ -246,8 +246,7 @@ fn rewound_fix(
         let Ok(tail) = Mission::resume(mission.scenario().clone(), &now) else {
             continue;
         };
-        let found =
-            plan_with_search(&tail, net, Some(&net.log_std), opts, &Cancel::new())?.plan;
+        let found = plan_with_search(&tail, net, Some(&net.log_std), opts, &Cancel::new())?.plan;
         if found.outcome == Outcome::Success {
             return Ok(Some([&actions[..keep], &found.actions[..]].concat()));
         }

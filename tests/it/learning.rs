@@ -482,6 +482,29 @@ fn distilling_the_search_alone_learns_to_win_and_then_keeps_the_wins() {
             .param_slices()
             .concat()
     );
+    // Rewound: the search first corrects the policy's own failed plan a few steps before
+    // its failure (one of these is early enough to be solved as the start is), and the
+    // labels are the whole plan, the policy's steps then the search's.
+    let mut rewind = cfg.clone();
+    rewind.total_steps = 2 * 1024;
+    rewind.exit.rewind = vec![2, 8, 32, 128];
+    let d3 = tempfile::tempdir().unwrap();
+    let r = train(TrainerState::new(rewind.clone()).unwrap(), d3.path(), false).unwrap();
+    let rx = r.exit.as_ref().unwrap();
+    assert!(
+        rx.rewound > 0 && rx.rewound <= rx.solved,
+        "rewound {}",
+        rx.rewound
+    );
+    assert!(rx.obs.iter().all(|v| v.is_finite()));
+    let d4 = tempfile::tempdir().unwrap();
+    let again = train(TrainerState::new(rewind).unwrap(), d4.path(), false).unwrap();
+    assert_eq!(
+        again.exit.as_ref().unwrap().obs,
+        rx.obs,
+        "seeded like the rest"
+    );
+
     // Switching both learners off is refused by name.
     let mut idle = cfg;
     idle.exit.every = 0;
