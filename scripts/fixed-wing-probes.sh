@@ -5,17 +5,21 @@
 #   ppo128     widened to 128 + 128 (Net2Net), PPO + search-guided training on;
 #   distill64  no RL update, search labels of failures plus the policy's wins (anchor);
 #   distill256 the same, widened to 256 + 256;
-#   rewind     distill64, searching first from the failed plan rewound 2/4/8/16 steps.
+#   rewind     distill64, searching first from the failed plan rewound 2/4/8/16 steps;
+#   steps16m   not a second stage: the first stage from scratch, 16M steps instead of 8M
+#              (its network, the best on the first stage's 200 + 200 set, is scored once
+#              on the 500 + 500 set; the row's round is the one it was kept after).
 # PROBES (default: all four) and ROUNDS (stop each after this many rounds; default: run
-# to the end) choose what runs, JOBS at a time (default 2). Writes, per probe and
-# scenario, the in-training evaluations (500 + 500 starts of the trainer's own seed,
-# every 20 rounds; the first stage's network scored on the same set as round 0) to
+# to the end) choose what runs, JOBS at a time (default 2); a probe that has a run
+# directory is kept (rerun it by deleting that). Writes, per probe and scenario that
+# ran, the in-training evaluations (500 + 500 starts of the trainer's own seed, every 20
+# rounds; the first stage's network scored on the same set as round 0) to
 # docs/experiments/fixed-wing-probes.csv. Nothing here touches the held-out sets.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 jobs="${JOBS:-2}"
-probes="${PROBES:-ppo128 distill64 distill256 rewind}"
+probes="${PROBES:-ppo128 distill64 distill256 rewind steps16m}"
 . scripts/lib/runs.sh
 out=runs/fixed-wing-probes
 private_bin "$out"
@@ -27,7 +31,9 @@ for p in $probes; do
     src=runs/fixed-wing/$sc/seed1
     [ -f "$src/policy.json" ] || { echo "no first stage at $src: run scripts/fixed-wing.sh" >&2; exit 1; }
     [ -f "$out/$p/$sc/metrics.csv" ] && continue
-    echo "$bin train --config scripts/fixed-wing/probes/$sc-$p.toml --init-from $src --seed 1 --out $out/$p/$sc --eval-episodes 0 --quiet ${stop[*]}" >>"$list"
+    init=(--init-from "$src")
+    [ "$p" = steps16m ] && init=()
+    echo "$bin train --config scripts/fixed-wing/probes/$sc-$p.toml ${init[*]} --seed 1 --out $out/$p/$sc --eval-episodes 0 --quiet ${stop[*]}" >>"$list"
   done
 done
 run_list "$list" "$jobs" $out/errors.log
@@ -42,8 +48,9 @@ import json, sys
 r = {s['name']: s['success_rate'] for s in json.load(sys.stdin)['sets']}
 print(f\"first-stage,$sc,0,{r['local']},{r['wide']}\")" >>"$csv"
 done
-for p in $probes; do
+for p in ppo128 distill64 distill256 rewind; do
   for sc in fighter-jammer-fixed-wing fighter-decoy-fixed-wing; do
+    [ -f "$out/$p/$sc/metrics.csv" ] || continue
     python3 - "$out/$p/$sc/metrics.csv" "$p" "$sc" >>"$csv" <<'PY'
 import csv, sys
 for r in csv.DictReader(open(sys.argv[1])):
@@ -52,6 +59,16 @@ for r in csv.DictReader(open(sys.argv[1])):
                         r["charts/eval_success_local"], r["charts/eval_success_wide"]]))
 PY
   done
+done
+for sc in fighter-jammer-fixed-wing fighter-decoy-fixed-wing; do
+  run=$out/steps16m/$sc
+  [ -f "$run/policy.json" ] || continue
+  $bin eval --policy "$run/policy.json" --scenario $sc --episodes 500 \
+    --seed 6822243279803777026 --json | python3 -c "
+import json, sys
+r = {s['name']: s['success_rate'] for s in json.load(sys.stdin)['sets']}
+kept = json.load(open('$run/checkpoint.json'))['best']['round']
+print(f\"steps16m,$sc,{kept},{r['local']},{r['wide']}\")" >>"$csv"
 done
 python3 - "$csv" <<'PY'
 import csv, sys, collections
