@@ -44,8 +44,7 @@ pub fn algorithm_name(cfg: &TrainConfig) -> String {
 }
 
 /// The metadata embedded in the exported model of `state`: the scenario's contract,
-/// `name`, the algorithm (`"<alg>+bc"` when the run had a behaviour-cloning warm
-/// start), the run's seed and environment steps, the held-out `report` if any, the
+/// `name`, the algorithm ([`algorithm_name`]), the run's seed and environment steps, the held-out `report` if any, the
 /// whole configuration and the policy's log σ.
 pub fn model_meta(
     name: &str,
@@ -187,6 +186,12 @@ pub fn model_card(
         path.display()
     );
     s += "```\n\nTraining is single-threaded and seeded, so the command reproduces this model bit for bit on the same machine and build (`tests/it/train.rs` checks that two short runs are identical).\n\n";
+    if let Some(dir) = &cfg.init_from {
+        s += &format!(
+            "It starts from the finished run `{}` (its `checkpoint.json`), which has to be there, and be the same run, for the command to reproduce this model.\n\n",
+            dir.display()
+        );
+    }
     s += "## Configuration\n\n```toml\n";
     s += &toml::to_string_pretty(cfg)?;
     s += "```\n";

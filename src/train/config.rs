@@ -374,7 +374,7 @@ impl TrainConfig {
             p.push("hidden needs at least one layer");
         }
         if !self.rl && self.exit.every == 0 {
-            p.push("rl = false needs exit.every > 0 (nothing else would learn)");
+            p.push("rl = false needs exit.every > 0 (only search-guided training would be left to learn after the warm start)");
         }
         if self.algorithm == Algorithm::Trpo && self.tricks.shared_trunk {
             p.push("trpo needs tricks.shared_trunk = false (its natural gradient is for the policy alone)");

@@ -10,8 +10,10 @@
 //! search flew. The labels go into a bounded buffer (oldest out), and after every PPO
 //! round `minibatches` supervised steps regress the policy mean onto them (the periodic
 //! heading loss of [`super::bc`], squared on speeds) with an Adam of their own. PPO
-//! keeps learning from its own experience alongside; the buffer only ever holds
-//! successes the search found from states the policy failed on.
+//! keeps learning from its own experience alongside (unless `rl = false`: then the
+//! search is only distilled). The buffer holds successes only: the search's plans from
+//! the starts the policy failed, with `rewind` the policy's failed plans corrected a few
+//! steps before their failure, and with `anchor` the policy's own wins.
 //!
 //! Off unless `exit.every > 0`. Deterministic, like the rest of the trainer.
 
@@ -281,7 +283,7 @@ fn label(frame: ActionFrame, j: usize, v: f32) -> f32 {
 }
 
 /// `exit.minibatches` supervised steps of the policy mean on random minibatches of the
-/// buffer (the value head is left to PPO). Returns the mean policy loss, if any step ran.
+/// buffer (the value head is left to the RL update). Returns the mean policy loss, if any step ran.
 pub fn fit(st: &mut TrainerState) -> Option<f64> {
     let cfg = st.cfg.clone();
     let mut ex = st.exit.take()?;

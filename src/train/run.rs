@@ -72,11 +72,16 @@ pub fn eval_score(report: &EvalReport) -> (usize, f64) {
         .filter_map(|n| report.set(n))
         .collect();
     let success: usize = sets.iter().map(|s| s.success).sum();
+    if success == 0 {
+        // No mission to time: the lowest score (and never NaN, which compares false).
+        return (0, f64::NEG_INFINITY);
+    }
     let steps: f64 = sets
         .iter()
-        .map(|s| s.mean_steps_to_success.unwrap_or(f64::INFINITY) * s.success as f64)
+        .filter(|s| s.success > 0)
+        .map(|s| s.mean_steps_to_success.unwrap_or(0.0) * s.success as f64)
         .sum::<f64>()
-        / success.max(1) as f64;
+        / success as f64;
     (success, -steps)
 }
 
@@ -186,9 +191,11 @@ fn env_scenarios(cfg: &TrainConfig, base: &Scenario) -> Vec<Scenario> {
 
 /// The network and normalisation statistics a fine-tuning run starts from: the exported
 /// network of the finished run in `dir`, checked against the fresh network `fresh` this
-/// run would otherwise start with. The statistics are rebuilt from the normalisation
-/// frozen into that network (with the source's sample counts), so the first round sees
-/// exactly the inputs and value scale the exported network was evaluated with.
+/// run would otherwise start with (same scenario, layouts, depth and sharing). The
+/// statistics are rebuilt from the normalisation frozen into that network, so the first
+/// round sees exactly the inputs and value scale the exported network was evaluated
+/// with; their sample counts are the source's at its end (not at its best round), which
+/// only sets how slowly they move on.
 fn initial_from(
     cfg: &TrainConfig,
     dir: &Path,
@@ -197,6 +204,12 @@ fn initial_from(
     let src = load_checkpoint(&RunDir(dir.to_path_buf()).checkpoint())
         .with_context(|| format!("init_from = {}", dir.display()))?;
     let mut p = Vec::new();
+    if src.cfg.scenario != cfg.scenario {
+        p.push(format!(
+            "it played `{}`, this run plays `{}`",
+            src.cfg.scenario, cfg.scenario
+        ));
+    }
     if !src.finished() {
         p.push(format!(
             "it stopped at round {} of {}",
@@ -226,10 +239,25 @@ fn initial_from(
     }
     let widenable = src.cfg.hidden.len() == cfg.hidden.len()
         && src.cfg.hidden.iter().zip(&cfg.hidden).all(|(o, n)| o <= n);
-    if !widenable || src.cfg.tricks.shared_trunk != cfg.tricks.shared_trunk {
+    if !widenable {
         p.push(format!(
-            "its hidden layers are {:?} (shared trunk {}), this run's {:?} ({}): the depth and the sharing must match, and no layer may be narrower",
-            src.cfg.hidden, src.cfg.tricks.shared_trunk, cfg.hidden, cfg.tricks.shared_trunk
+            "its hidden layers are {:?}, this run's {:?}: the depth must match and no layer may be narrower",
+            src.cfg.hidden, cfg.hidden
+        ));
+    }
+    if src.cfg.tricks.shared_trunk != cfg.tricks.shared_trunk {
+        p.push(format!(
+            "its actor and critic {} a trunk, this run's {}",
+            if src.cfg.tricks.shared_trunk {
+                "share"
+            } else {
+                "do not share"
+            },
+            if cfg.tricks.shared_trunk {
+                "do"
+            } else {
+                "do not"
+            }
         ));
     }
     if src.cfg.tricks.obs_norm != cfg.tricks.obs_norm
@@ -336,7 +364,8 @@ impl TrainerState {
             &mut self.rng,
         );
         let (adv, ret) = gae(&rollout, cfg.gamma, cfg.gae_lambda);
-        let targets: Vec<f32> = if cfg.tricks.value_norm {
+        // Without the RL update the value head is not trained, so its scale stays put.
+        let targets: Vec<f32> = if cfg.tricks.value_norm && cfg.rl {
             self.ret_stats.update(&ret);
             let (m, s) = (self.ret_stats.mean[0] as f32, self.ret_stats.std_f32()[0]);
             self.net.value_offset = m;
@@ -501,6 +530,28 @@ pub fn train_until(
                 t0.elapsed().as_secs_f64()
             );
         }
+    }
+    // A fine-tuning run's start is a candidate too: with `keep_best` it exports the
+    // network it started from unless a round scores better on the same set.
+    if fresh
+        && state.cfg.init_from.is_some()
+        && state.cfg.keep_best
+        && state.cfg.eval_every > 0
+        && state.cfg.eval_episodes > 0
+        && state.best.is_none()
+    {
+        let net = state.export_net();
+        let report = evaluate_net(
+            &state.cfg,
+            &net,
+            state.cfg.eval_episodes,
+            TRAINING_EVAL_SEED,
+        )?;
+        state.best = Some(BestNet {
+            round: 0,
+            score: eval_score(&report),
+            net,
+        });
     }
     let mut last_print = Instant::now();
     let rounds = state.cfg.num_rounds();

@@ -273,6 +273,7 @@ fn fine_tuning_starts_from_a_finished_run_and_wider_layers_compute_the_same() {
     )
     .unwrap();
     let want = src.final_net();
+    let want_start = want.clone();
     let sc = base_scenario(&src_cfg).unwrap();
     let mut env = sead_planner::sim::Env::new(sc.clone()).unwrap();
     let obs: Vec<f32> = (0..32).flat_map(|i| env.reset(Some(i)).0).collect();
@@ -311,14 +312,74 @@ fn fine_tuning_starts_from_a_finished_run_and_wider_layers_compute_the_same() {
         "ppo+tuned"
     );
 
+    // Separate actor and critic trunks, one layer left as it is: the same function too.
+    let mut apart_cfg = easy(Algorithm::Ppo, 2 * 1024);
+    apart_cfg.tricks.shared_trunk = false;
+    let apart_dir = tempfile::tempdir().unwrap();
+    let apart_src = train(
+        TrainerState::new(apart_cfg.clone()).unwrap(),
+        apart_dir.path(),
+        false,
+    )
+    .unwrap()
+    .final_net();
+    apart_cfg.init_from = Some(apart_dir.path().to_path_buf());
+    apart_cfg.hidden = vec![64, 100];
+    let apart_wide = TrainerState::new(apart_cfg).unwrap().export_net();
+    assert_eq!(apart_wide.shape().hidden, vec![64, 100]);
+    assert!(!apart_wide.shape().shared);
+    let (want, got) = (apart_src.forward(&obs), apart_wide.forward(&obs));
+    let (da, dv) = (
+        max_diff(&got.action, &want.action),
+        max_diff(&got.value, &want.value),
+    );
+    assert!(
+        da <= 1e-4 && dv <= 1e-3,
+        "separate trunks: |Δaction| {da}, |Δvalue| {dv}"
+    );
+
+    // With `keep_best`, the start is the first candidate, scored on the trainer's set
+    // before any round (later rounds replace it only by scoring better).
+    let mut kept = easy(Algorithm::Ppo, 2 * 1024);
+    kept.init_from = Some(src_dir.path().to_path_buf());
+    kept.keep_best = true;
+    kept.eval_every = 1;
+    kept.eval_episodes = 5;
+    let d5 = tempfile::tempdir().unwrap();
+    let k = train_until(
+        TrainerState::new(kept.clone()).unwrap(),
+        d5.path(),
+        false,
+        Some(0),
+    )
+    .unwrap();
+    let best = k.best.as_ref().expect("the start was scored");
+    assert_eq!((best.round, &best.net), (0, &want_start));
+    let report = evaluate_net(
+        &kept,
+        &want_start,
+        5,
+        sead_planner::eval::TRAINING_EVAL_SEED,
+    )
+    .unwrap();
+    assert_eq!(best.score, sead_planner::train::run::eval_score(&report));
+
     // What cannot be fine-tuned from is refused, with the reason.
     let refused = |c: TrainConfig| TrainerState::new(c).err().unwrap().to_string();
     let mut narrow = tune.clone();
     narrow.hidden = vec![32, 64];
-    assert!(refused(narrow).contains("no layer may be narrower"));
+    assert!(refused(narrow).contains("its hidden layers are [64, 64], this run's [32, 64]"));
     let mut deeper = tune.clone();
     deeper.hidden = vec![64, 64, 64];
-    assert!(refused(deeper).contains("depth"));
+    assert!(refused(deeper).contains("this run's [64, 64, 64]"));
+    let mut apart = tune.clone();
+    apart.tricks.shared_trunk = false;
+    assert!(refused(apart).contains("its actor and critic share a trunk, this run's do not"));
+    let mut elsewhere = tune.clone();
+    elsewhere.scenario = "fighter-decoy".into();
+    assert!(
+        refused(elsewhere).contains("it played `fighter-jammer`, this run plays `fighter-decoy`")
+    );
     let mut other = tune.clone();
     other.observation = sead_planner::sim::ObsLayout::Ego;
     assert!(refused(other).contains("its observation is `markov`, this run's `ego`"));
