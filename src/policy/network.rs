@@ -277,7 +277,7 @@ impl ActorCritic {
         let old: Vec<usize> = self.actor.iter().map(|d| d.n_out).collect();
         if hidden.len() != old.len() || hidden.iter().zip(&old).any(|(n, o)| n < o) {
             return Err(format!(
-                "cannot widen hidden layers {old:?} to {hidden:?}: same depth, no narrower layer"
+                "hidden layers {old:?} cannot grow to {hidden:?}: the depth must match and no layer may be narrower"
             ));
         }
         let mut net = self.clone();

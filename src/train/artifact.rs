@@ -44,8 +44,8 @@ pub fn algorithm_name(cfg: &TrainConfig) -> String {
 }
 
 /// The metadata embedded in the exported model of `state`: the scenario's contract,
-/// `name`, the algorithm ([`algorithm_name`]), the run's seed and environment steps, the held-out `report` if any, the
-/// whole configuration and the policy's log σ.
+/// `name`, the algorithm ([`algorithm_name`]), the run's seed and environment steps,
+/// the held-out `report` if any, the whole configuration and the policy's log σ.
 pub fn model_meta(
     name: &str,
     state: &TrainerState,

@@ -213,11 +213,11 @@ pub struct TrainConfig {
     pub exit: ExitConfig,
     /// Beyond the paper: fine-tuning. A finished run directory whose exported network
     /// (the best one, with its `keep_best`) and normalisation statistics this run starts
-    /// from, instead of a fresh initialisation; its noise is the source's (at most `log_std_max`), its
-    /// optimiser, schedules and search buffer start afresh. The source must have this
-    /// run's observation layout, action frame and scenario dimensions, and the depth of
-    /// this run's hidden layers; wider layers are grown from it without changing what
-    /// it computes (`ActorCritic::widened`).
+    /// from, instead of a fresh initialisation; its noise is the source's (at most
+    /// `log_std_max`), its optimiser, schedules and search buffer start afresh. The
+    /// source must have this run's scenario, layouts, normalisation tricks, trunk
+    /// sharing and depth; wider layers are grown from it without changing what it
+    /// computes (`ActorCritic::widened`).
     pub init_from: Option<std::path::PathBuf>,
     /// Run the algorithm's own update every round (off: only the search-guided steps
     /// learn, a pure distillation of the search; needs `exit.every > 0`). The rollouts

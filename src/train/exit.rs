@@ -283,7 +283,8 @@ fn label(frame: ActionFrame, j: usize, v: f32) -> f32 {
 }
 
 /// `exit.minibatches` supervised steps of the policy mean on random minibatches of the
-/// buffer (the value head is left to the RL update). Returns the mean policy loss, if any step ran.
+/// buffer (the value head is left to the RL update). Returns the mean policy loss, if
+/// any step ran.
 pub fn fit(st: &mut TrainerState) -> Option<f64> {
     let cfg = st.cfg.clone();
     let mut ex = st.exit.take()?;

@@ -237,13 +237,11 @@ fn initial_from(
             src.net.obs_dim, src.net.act_dim, fresh.obs_dim, fresh.act_dim
         ));
     }
-    let widenable = src.cfg.hidden.len() == cfg.hidden.len()
-        && src.cfg.hidden.iter().zip(&cfg.hidden).all(|(o, n)| o <= n);
-    if !widenable {
-        p.push(format!(
-            "its hidden layers are {:?}, this run's {:?}: the depth must match and no layer may be narrower",
-            src.cfg.hidden, cfg.hidden
-        ));
+    let net = src
+        .final_net()
+        .widened(&cfg.hidden, &mut Rng::derive(cfg.seed, 6));
+    if let Err(e) = &net {
+        p.push(e.clone());
     }
     if src.cfg.tricks.shared_trunk != cfg.tricks.shared_trunk {
         p.push(format!(
@@ -272,10 +270,7 @@ fn initial_from(
             p.join("; ")
         );
     }
-    let net = src
-        .final_net()
-        .widened(&cfg.hidden, &mut Rng::derive(cfg.seed, 6))
-        .map_err(anyhow::Error::msg)?;
+    let net = net.map_err(anyhow::Error::msg)?;
     // `RunningStats::std_f32` adds 1e-8 to the variance; taken off here, the first
     // round's standard deviations come back as the frozen ones.
     let stats = |mean: &[f32], std: &[f32], count: f64| RunningStats {

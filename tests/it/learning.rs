@@ -484,7 +484,8 @@ fn distilling_the_search_alone_learns_to_win_and_then_keeps_the_wins() {
     );
     // Rewound: the search first corrects the policy's own failed plan a few steps before
     // its failure (one of these is early enough to be solved as the start is), and the
-    // labels are the whole plan, the policy's steps then the search's.
+    // labels are the whole plan from the start, the policy's steps then the search's:
+    // every labelled plan, rewound or not, begins with the start's observation.
     let mut rewind = cfg.clone();
     rewind.total_steps = 2 * 1024;
     rewind.exit.rewind = vec![2, 8, 32, 128];
@@ -497,6 +498,14 @@ fn distilling_the_search_alone_learns_to_win_and_then_keeps_the_wins() {
         rx.rewound
     );
     assert!(rx.obs.iter().all(|v| v.is_finite()));
+    let start_obs =
+        Env::start(&sead_planner::sim::Mission::new(sc.clone(), nominal.clone()).unwrap()).1;
+    let plans_labelled = rx
+        .obs
+        .chunks(start_obs.len())
+        .filter(|o| *o == &start_obs[..])
+        .count();
+    assert_eq!(plans_labelled as u64, rx.solved + rx.anchored);
     let d4 = tempfile::tempdir().unwrap();
     let again = train(TrainerState::new(rewind).unwrap(), d4.path(), false).unwrap();
     assert_eq!(

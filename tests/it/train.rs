@@ -368,10 +368,10 @@ fn fine_tuning_starts_from_a_finished_run_and_wider_layers_compute_the_same() {
     let refused = |c: TrainConfig| TrainerState::new(c).err().unwrap().to_string();
     let mut narrow = tune.clone();
     narrow.hidden = vec![32, 64];
-    assert!(refused(narrow).contains("its hidden layers are [64, 64], this run's [32, 64]"));
+    assert!(refused(narrow).contains("hidden layers [64, 64] cannot grow to [32, 64]"));
     let mut deeper = tune.clone();
     deeper.hidden = vec![64, 64, 64];
-    assert!(refused(deeper).contains("this run's [64, 64, 64]"));
+    assert!(refused(deeper).contains("cannot grow to [64, 64, 64]"));
     let mut apart = tune.clone();
     apart.tricks.shared_trunk = false;
     assert!(refused(apart).contains("its actor and critic share a trunk, this run's do not"));
