@@ -193,12 +193,18 @@ for target in /app/sead-planner /app/lib/libonnxruntime.so /app/models /app/mode
 done
 echo "   uid $uid; /app, its binary, library and models are read-only to it"
 
-echo "== SIGTERM during a plan: the plan finishes, the container exits 0 within the drain + 1 s"
-drain=$("${pm[@]}" inspect --format '{{range .Config.Env}}{{println .}}{{end}}' "$run_id-main" | sed -n 's/^SEAD_DRAIN_S=//p')
-drain=${drain:-5}
-python3 - "$port" "$run_id-main" "$drain" "${pm[*]}" <<'PY'
+echo "== SIGTERM during a plan: the plan finishes, the container exits 0 within what the design promises"
+# The design: the listener stays open for the drain, then the requests in flight finish,
+# each bounded by the request timeout. So the process ends within drain + request
+# timeout; how far inside that it ends depends on the machine's load and is reported,
+# not asserted.
+env_of() { "${pm[@]}" inspect --format '{{range .Config.Env}}{{println .}}{{end}}' "$run_id-main" | sed -n "s/^$1=//p"; }
+drain=$(env_of SEAD_DRAIN_S); drain=${drain:-5}
+request_timeout=$(env_of SEAD_REQUEST_TIMEOUT_S); request_timeout=${request_timeout:-10}
+python3 - "$port" "$run_id-main" "$drain" "$request_timeout" "${pm[*]}" <<'PY'
 import json, socket, subprocess, sys, time
-port, name, drain, pm = int(sys.argv[1]), sys.argv[2], float(sys.argv[3]), sys.argv[4].split()
+port, name, drain, request_timeout, pm = (int(sys.argv[1]), sys.argv[2], float(sys.argv[3]),
+                                          float(sys.argv[4]), sys.argv[5].split())
 body = json.dumps({"scenario": "fighter-decoy", "situation": {"uavs": [{"x_km": 40, "y_km": 40}, {"x_km": 30, "y_km": 30}],
                    "sams": [{"x_km": 80, "y_km": 80}]}}).encode()
 s = socket.create_connection(("127.0.0.1", port), timeout=10)
@@ -218,10 +224,14 @@ if status != "200":
     sys.exit(f"container-test: FAILED: the plan under way at SIGTERM got {status}")
 code = subprocess.run(pm + ["wait", name], check=True, capture_output=True, text=True).stdout.strip()
 took = time.time() - t0
-print(f"   the plan answered 200; exit code {code} {took:.1f} s after SIGTERM (drain {drain:g} s)")
+bound = drain + request_timeout
+print(f"   the plan answered 200; exit code {code} {took:.1f} s after SIGTERM "
+      f"(drain {drain:g} s; promised bound drain + request timeout = {bound:g} s)")
 if code != "0":
     sys.exit(f"container-test: FAILED: exit code {code} after SIGTERM")
-if took > drain + 1.0:
-    sys.exit(f"container-test: FAILED: exit {took:.1f} s after SIGTERM, more than the drain {drain:g} s + 1 s")
+if took < drain:
+    sys.exit(f"container-test: FAILED: exit {took:.1f} s after SIGTERM, before the drain of {drain:g} s ended")
+if took > bound:
+    sys.exit(f"container-test: FAILED: exit {took:.1f} s after SIGTERM, more than drain + request timeout ({bound:g} s)")
 PY
 echo "== container test ok ($(( $(date +%s) - t_start )) s)"

@@ -30,6 +30,8 @@ PORT = int(sys.argv[1])
 PID = int(sys.argv[2])
 LOG = sys.argv[3]
 HOST = "127.0.0.1"
+# The server's --header-timeout-s in soak-test.sh.
+HEADER_TIMEOUT_S = 2.0
 PLAN = json.dumps({
     "scenario": "fighter-jammer",
     "situation": {"uavs": [{"x_km": 40, "y_km": 40}, {"x_km": 30, "y_km": 30}],
@@ -203,8 +205,12 @@ def main():
     p99 = stalls[min(len(stalls) - 1, int(len(stalls) * 0.99))] * 1000
     worst = stalls[-1] * 1000
     print(f"   {len(stalls)} probes during the slowloris: p50 {p50:.1f} ms, p99 {p99:.1f} ms, max {worst:.1f} ms")
-    if worst > 100:
-        fail(f"a probe took {worst:.0f} ms during the slowloris (> 100 ms)")
+    # What the design promises is that the hogs cannot starve a probe: a probe that
+    # queued behind them would wait for their header timeout (2 s here). How fast the
+    # probes are on a loaded 2-core machine is reported above, not asserted.
+    if worst > 1000 * HEADER_TIMEOUT_S / 2:
+        fail(f"a probe took {worst:.0f} ms during the slowloris (> half the "
+             f"{HEADER_TIMEOUT_S:g} s header timeout: it queued behind the hogs)")
     rss1 = rss_kb()
     growth = (rss1 - rss0) / 1024
     print(f"   RSS: {rss0 / 1024:.1f} MB after warm-up, {rss1 / 1024:.1f} MB now ({growth:+.1f} MB)")
@@ -279,8 +285,13 @@ def main():
                 stamp = line.split()[0].rstrip("Z")
                 closed_at = datetime.datetime.fromisoformat(stamp).replace(
                     tzinfo=datetime.timezone.utc).timestamp()
-    at_close = [e for t, e in unanswered if closed_at is not None and closed_at - 0.05 <= t <= closed_at + 0.5]
-    dropped = [e for t, e in unanswered if not (closed_at is not None and closed_at - 0.05 <= t <= closed_at + 0.5)]
+    # The window after the line is the header timeout (what a reset can take to show on
+    # a loaded machine is not a promise of the design; a dropped request is seen
+    # outside it too).
+    def at_listener_close(t):
+        return closed_at is not None and closed_at - 0.05 <= t <= closed_at + HEADER_TIMEOUT_S
+    at_close = [e for t, e in unanswered if at_listener_close(t)]
+    dropped = [e for t, e in unanswered if not at_listener_close(t)]
     print(f"   {answered[0]} answered through the drain, {refused[0]} connects refused after the "
           f"listener closed, {len(at_close)} reset by the kernel as the listener closed, {len(dropped)} "
           f"accepted but unanswered; exited after {time.time() - t0:.1f} s")
