@@ -136,9 +136,9 @@ fn plans(c: &mut Criterion) {
 /// The batched engine against one rollout at a time, and a search at the default
 /// budget from a start the shipped model's deterministic rollout fails.
 fn search(c: &mut Criterion) {
-    use sead_planner::planner::batch::{run_lockstep, Horizon};
     use sead_planner::planner::search::{plan_with_search, SearchOptions};
     use sead_planner::planner::{plan_mission, Cancel};
+    use sead_planner::planner::{run_lockstep, Horizon};
     use sead_planner::sim::{Mission, Situation};
     let env = ort_env();
     let policy = shipped(env, "fighter-jammer");
@@ -208,7 +208,7 @@ fn search(c: &mut Criterion) {
 fn engine(c: &mut Criterion) {
     use sead_planner::planner::search::{JobExtras, SearchJob, SearchOptions};
     use sead_planner::planner::Cancel;
-    use sead_planner::service::engine::{Engine, EngineConfig};
+    use sead_planner::service::compute::engine::{Engine, EngineConfig};
     use sead_planner::sim::{Mission, Situation};
     use std::sync::Arc;
     let env = ort_env();
@@ -237,7 +237,7 @@ fn engine(c: &mut Criterion) {
     g.bench_function("job_driven_alone/fighter-jammer", |b| {
         b.iter(|| {
             let mut j = job();
-            sead_planner::planner::step::drive(&mut j, policy.as_ref()).unwrap();
+            sead_planner::planner::drive(&mut j, policy.as_ref()).unwrap();
             j.into_result().unwrap().0.plan.steps
         })
     });

@@ -24,7 +24,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use sha2::{Digest, Sha256};
 
-use crate::api::plan::{SearchModeDto, SearchRequest};
+use crate::api::plan::SearchRequest;
 use crate::api::ModelRef;
 use crate::planner::search::{Prior, SearchMode, SearchOptions};
 use crate::planner::{Controller, Scripted};
@@ -116,7 +116,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Serve(cfg) => serve::serve(cfg),
         #[cfg(feature = "serve")]
         Command::Openapi => {
-            print!("{}", crate::service::openapi::openapi_json());
+            print!("{}", crate::service::http::openapi::openapi_json());
             Ok(())
         }
         #[cfg(feature = "serve")]
@@ -136,35 +136,13 @@ pub fn scenario_by_name(name: &str) -> Result<Scenario> {
     })
 }
 
-/// `--search`: when to search.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum SearchModeArg {
-    /// The deterministic rollout only.
-    None,
-    /// Search only when the deterministic rollout does not succeed.
-    Auto,
-    /// Always search, for the shortest successful mission within the budget.
-    Best,
-}
-
-/// `--prior`: what the search's candidates start from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum PriorArg {
-    /// The policy, offset (closed-loop candidates).
-    Policy,
-    /// The policy's deterministic plan, offset (open-loop candidates).
-    Plan,
-    /// Nothing: open-loop action sequences (the search-only baseline).
-    None,
-}
-
 /// The search options shared by `simulate` and `eval` (see `planner::search`).
 #[derive(Debug, Clone, clap::Args)]
 pub struct SearchArgs {
     /// When to search (`simulate`: `auto`, as the service; `eval`: `none`, the
     /// policy's own protocol).
     #[arg(long, value_enum)]
-    pub search: Option<SearchModeArg>,
+    pub search: Option<SearchMode>,
     /// Candidates per search iteration.
     #[arg(long, default_value_t = SearchOptions::default().candidates)]
     pub candidates: usize,
@@ -178,29 +156,20 @@ pub struct SearchArgs {
     #[arg(long, default_value_t = 0)]
     pub search_seed: u64,
     /// What candidates start from.
-    #[arg(long, value_enum, default_value_t = PriorArg::Policy)]
-    pub prior: PriorArg,
+    #[arg(long, value_enum, default_value_t = Prior::Policy)]
+    pub prior: Prior,
 }
 
 impl SearchArgs {
     /// The options these arguments ask for; `default_mode` when `--search` is not given.
     pub fn options(&self, default_mode: SearchMode) -> SearchOptions {
         SearchOptions {
-            mode: match self.search {
-                None => default_mode,
-                Some(SearchModeArg::None) => SearchMode::None,
-                Some(SearchModeArg::Auto) => SearchMode::Auto,
-                Some(SearchModeArg::Best) => SearchMode::Best,
-            },
+            mode: self.search.unwrap_or(default_mode),
             candidates: self.candidates.max(1),
             iterations: self.iterations.max(1),
             seed: self.search_seed,
             temperature: self.temperature,
-            prior: match self.prior {
-                PriorArg::Policy => Prior::Policy,
-                PriorArg::Plan => Prior::Plan,
-                PriorArg::None => Prior::None,
-            },
+            prior: self.prior,
             time_limit: None,
             robust: None,
         }
@@ -211,11 +180,7 @@ impl SearchArgs {
     pub fn request(&self) -> Option<SearchRequest> {
         let d = SearchOptions::default();
         let given = SearchRequest {
-            mode: self.search.map(|m| match m {
-                SearchModeArg::None => SearchModeDto::None,
-                SearchModeArg::Auto => SearchModeDto::Auto,
-                SearchModeArg::Best => SearchModeDto::Best,
-            }),
+            mode: self.search,
             candidates: (self.candidates != d.candidates).then_some(self.candidates as u32),
             iterations: (self.iterations != d.iterations).then_some(self.iterations as u32),
             seed: (self.search_seed != 0).then_some(self.search_seed),
@@ -382,7 +347,7 @@ fn load_rust_net(path: &Path) -> Result<(ActorCritic, Option<Scenario>)> {
                 let cfg: crate::train::TrainConfig =
                     toml::from_str(&std::fs::read_to_string(&cfg_path)?)
                         .with_context(|| format!("parsing {}", cfg_path.display()))?;
-                let sc = crate::train::run::base_scenario(&cfg)?;
+                let sc = crate::train::config::base_scenario(&cfg)?;
                 return Ok((net, Some(sc)));
             }
         }
@@ -390,7 +355,7 @@ fn load_rust_net(path: &Path) -> Result<(ActorCritic, Option<Scenario>)> {
     }
     #[cfg(feature = "train")]
     if let Ok(state) = serde_json::from_slice::<crate::train::TrainerState>(&text) {
-        let sc = crate::train::run::base_scenario(&state.cfg)?;
+        let sc = crate::train::config::base_scenario(&state.cfg)?;
         return Ok((state.final_net(), Some(sc)));
     }
     bail!(

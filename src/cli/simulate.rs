@@ -9,14 +9,15 @@ use clap::ValueEnum;
 use super::{scenario_by_name, LoadedPolicy, PolicyArg, SearchArgs};
 use crate::api::ground::{Firmware, GroundMission};
 use crate::api::plan::{
-    plan_id, AltitudeDto, MissionStateDto, Placement, PlanRequest, PlanResponse,
+    AltitudeDto, Limits, MissionStateDto, ModelFacts, Placement, PlanRequest, PlanResponse,
+    SituationDto,
 };
 use crate::geo::{GeoOrigin, StartTime};
-use crate::planner::search::{plan_with_search, SearchMode};
-use crate::planner::{Cancel, Plan};
+use crate::planner::search::{Actions, JobExtras, SearchJob};
+use crate::planner::{drive, Cancel, Plan};
 use crate::render::{picture_title, plan_svg};
 use crate::rng::Rng;
-use crate::sim::{randomise::sample_situation, Mission, Randomisation, Situation};
+use crate::sim::{randomise::sample_situation, Mission, Randomisation, Scenario, Situation};
 
 /// Start randomisation for drawn situations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -91,20 +92,17 @@ pub struct SimulateArgs {
     /// ONNX Runtime shared library.
     #[arg(long, env = "SEAD_ORT_LIB")]
     pub ort_lib: Option<PathBuf>,
-    /// Planning by search (default none: the deterministic rollout).
+    /// Planning by search (default `auto`, as the service: the deterministic rollout,
+    /// and a search only when it does not succeed).
     #[command(flatten)]
     pub search: SearchArgs,
 }
 
-/// Runs `simulate`.
+/// Runs `simulate`: the flags become the `POST /plan` request they stand for, which the
+/// one entrance checks ([`PlanRequest::check`]), so the plan and its id are the
+/// service's.
 pub fn run(args: SimulateArgs) -> Result<()> {
     let mut scenario = scenario_by_name(&args.scenario)?;
-    if let Some(m) = args.max_steps {
-        if m == 0 {
-            bail!("--max-steps must be at least 1");
-        }
-        scenario.max_steps = m;
-    }
     let policy_arg = match &args.policy {
         Some(p) => p.clone(),
         None => format!("models/{}.onnx", scenario.name)
@@ -117,67 +115,50 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         scenario.observation = sc.observation;
         scenario.action_frame = sc.action_frame;
     }
-    let (mission, state) = match &args.state {
-        None => {
-            let situation = situation(&args, &scenario)?;
-            let m = Mission::new(scenario, situation).map_err(|e| anyhow::anyhow!("{e}"))?;
-            (m, None)
-        }
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            let dto: MissionStateDto = serde_json::from_str(&text)
-                .with_context(|| format!("parsing {}", path.display()))?;
-            let (now, _) = dto
-                .to_underway(args.origin, &scenario)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            let m = Mission::resume(scenario, &now)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            let km = dto.in_km(m.situation());
-            (m, Some(km))
-        }
-    };
-    let opts = args.search.options(SearchMode::Auto);
-    let searched = plan_with_search(
-        &mission,
-        policy.controller(),
-        policy.log_std().as_deref(),
-        &opts,
-        &Cancel::new(),
-    )?;
-    draw(&args, &mission, &searched.plan, &policy)?;
-    // The request `POST /plan` would get for the same plan: its id is the plan's.
-    let mut request = PlanRequest::for_situation(&mission.scenario().name, mission.situation());
-    if state.is_some() {
-        request.situation = None;
-        request.state = state;
-    }
-    request.max_steps = args.max_steps;
-    request.search = args.search.request();
-    request.origin = args.origin.map(Into::into);
-    request.start_time = args.start_time.map(|t| t.at(0.0));
-    request.altitude_m = match args.altitude.as_slice() {
-        [] => None,
-        [h] => Some(AltitudeDto::All(*h)),
-        v => Some(AltitudeDto::PerUav(v.to_vec())),
-    };
-    let place = Placement {
-        origin: args.origin,
-        start: args.start_time,
-        altitudes_m: AltitudeDto::per_uav(
-            request.altitude_m.as_ref(),
-            mission.scenario().uavs.len(),
-        )
-        .map_err(|e| anyhow::anyhow!("--altitude: {e}"))?,
-    };
+    let request = request(&args, &scenario)?;
     let model = policy.model_ref()?;
-    let id = plan_id(&request, &model.sha256);
-    ground_files(&args, &mission, &searched.plan, &place, &id)?;
+    let log_std = policy.log_std();
+    let facts = ModelFacts {
+        name: &model.name,
+        scenario: &scenario,
+        sha256: &model.sha256,
+        log_std: log_std.as_deref(),
+    };
+    let needs_origin = args.qgc.is_some() || args.wpl.is_some();
+    let checked = request
+        .check(&facts, &Limits::UNLIMITED, needs_origin)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut actions = checked.actions.clone();
+    if let Actions::Mean(opts) = &mut actions {
+        // Not part of the service's request: the CLI's own experiment switch.
+        opts.prior = args.search.prior;
+    }
+    let mut job = SearchJob::new(
+        checked.mission.clone(),
+        log_std,
+        actions,
+        JobExtras::default(),
+        Cancel::new(),
+    );
+    drive(&mut job, policy.controller())?;
+    let (searched, _) = job
+        .into_result()
+        .context("the planning job did not finish")?;
+    let (mission, place, id) = (&checked.mission, &checked.place, &checked.plan_id);
+    draw(&args, mission, &searched.plan, &policy)?;
+    ground_files(&args, mission, &searched.plan, place, id)?;
     if args.json {
-        let answer = PlanResponse::new(id, &mission, model, true, &searched, &place);
+        let answer = PlanResponse::new(
+            id.clone(),
+            mission,
+            model,
+            checked.deterministic(),
+            &searched,
+            place,
+        );
         println!("{}", serde_json::to_string_pretty(&answer)?);
     } else {
-        print_summary(&mission, &searched.plan, &policy.label());
+        print_summary(mission, &searched.plan, &policy.label());
         let r = &searched.report;
         if r.searched {
             println!(
@@ -193,7 +174,34 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     Ok(())
 }
 
-fn situation(args: &SimulateArgs, scenario: &crate::sim::Scenario) -> Result<Situation> {
+/// The `POST /plan` request the flags stand for.
+fn request(args: &SimulateArgs, scenario: &Scenario) -> Result<PlanRequest> {
+    let mut request = PlanRequest::for_situation(&scenario.name, &Situation::nominal(scenario));
+    match &args.state {
+        None => request.situation = Some(SituationDto::from(&situation(args, scenario)?)),
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            request.situation = None;
+            request.state = Some(
+                serde_json::from_str::<MissionStateDto>(&text)
+                    .with_context(|| format!("parsing {}", path.display()))?,
+            );
+        }
+    }
+    request.max_steps = args.max_steps;
+    request.search = args.search.request();
+    request.origin = args.origin.map(Into::into);
+    request.start_time = args.start_time.map(|t| t.at(0.0));
+    request.altitude_m = match args.altitude.as_slice() {
+        [] => None,
+        [h] => Some(AltitudeDto::All(*h)),
+        v => Some(AltitudeDto::PerUav(v.to_vec())),
+    };
+    Ok(request)
+}
+
+fn situation(args: &SimulateArgs, scenario: &Scenario) -> Result<Situation> {
     Ok(match (&args.situation, args.randomise) {
         (Some(path), _) => {
             let text = std::fs::read_to_string(path)

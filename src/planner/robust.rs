@@ -14,8 +14,10 @@
 use crate::rng::Rng;
 use crate::sim::{Env, Mission, Situation};
 
-use super::batch::{run_lockstep, Horizon};
-use super::{Cancel, Controller, Plan, PlanError, Replay};
+use super::drive::run_lockstep;
+use super::step::{Base, Lockstep, Unchanged};
+use super::summary::Horizon;
+use super::{Cancel, Controller, Plan, PlanError, Replay, Summary};
 
 /// How uncertain the positions are.
 #[derive(Clone, Debug, PartialEq)]
@@ -180,6 +182,29 @@ pub fn estimate(
         open_loop: estimate_open_loop(mission, plan, u, cancel)?,
         closed_loop: estimate_closed_loop(mission, controller, u, cancel)?,
     })
+}
+
+/// The open-loop Monte-Carlo samples of `plan` under `u`: its actions flown from the
+/// displaced starts, for the plan's steps.
+pub fn open_loop_samples(
+    mission: &Mission,
+    plan: &Plan,
+    u: &Uncertainty,
+    cancel: Cancel,
+) -> Lockstep<Unchanged> {
+    Lockstep::new(
+        sample_starts(mission, u),
+        Base::Direct(Box::new(Replay(plan.actions.clone()))),
+        Unchanged,
+        Horizon::Steps(plan.steps - plan.start_step),
+        cancel,
+    )
+}
+
+/// The estimate of a set of Monte-Carlo samples' summaries.
+pub fn estimate_of(summaries: Vec<Summary>) -> Estimate {
+    let k = summaries.iter().filter(|s| s.succeeded()).count();
+    Estimate::new(k, summaries.len())
 }
 
 #[cfg(test)]

@@ -1,11 +1,11 @@
 //! Rollouts as state machines. A [`Stepper`] says which observation rows it needs the
 //! policy's actions for ([`Stepper::next_rows`]), then takes them
 //! ([`Stepper::feed`]); between the two it is just data. So whoever holds the policy
-//! decides how to run the inference: [`drive`] runs one stepper with a controller (the
+//! decides how to run the inference: [`super::drive`] runs one stepper with a controller (the
 //! CLI, evaluation, tests), and the service's engine runs many at once, with one
 //! inference per model over the rows of all of them (batching across requests).
 //!
-//! * [`Rollout`] records a plan (decisions, tracks, events) as it goes;
+//! * [`Recorder`] records a plan (decisions, tracks, events) as it goes;
 //! * [`Lockstep`] steps many environments together and keeps only their summaries
 //!   (search candidates, Monte-Carlo samples).
 //!
@@ -17,8 +17,9 @@ use crate::sim::action::{add_offset, ActionFrame};
 use crate::sim::bound::remaining_steps;
 use crate::sim::{Env, Mission, Outcome};
 
-use super::batch::{margin_km, Horizon, Summary};
-use super::{Cancel, Controller, Decision, Plan, PlanError, UnitCommand};
+use super::controller::{Cancel, Controller, PlanError};
+use super::record::{Decision, Plan, UnitCommand};
+use super::summary::{margin_km, Horizon, Summary};
 
 /// What a stepper needs next.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,27 +54,9 @@ pub trait Stepper {
     }
 }
 
-/// Runs `stepper` to its end, `policy` answering every row.
-pub fn drive(stepper: &mut dyn Stepper, policy: &dyn Controller) -> Result<(), PlanError> {
-    let mut obs = Vec::new();
-    let mut actions = Vec::new();
-    loop {
-        obs.clear();
-        match stepper.next_rows(&mut obs)? {
-            Need::Done => return Ok(()),
-            Need::Rows(0) => {}
-            Need::Rows(_) => {
-                actions.clear();
-                stepper.answer(policy, &obs, &mut actions)?;
-                stepper.feed(&actions)?;
-            }
-        }
-    }
-}
-
 /// Where a stepper's actions come from before any change.
 pub enum Base {
-    /// The policy: rows to be answered (by [`drive`]'s controller or the engine).
+    /// The policy: rows to be answered (by [`super::drive`]'s controller or the engine).
     Policy,
     /// A controller of its own that needs no rows.
     Direct(Box<dyn Controller + Send + Sync>),
@@ -116,7 +99,7 @@ impl Post {
 }
 
 /// One rollout that records its plan.
-pub struct Rollout {
+pub struct Recorder {
     env: Env,
     obs: Vec<f32>,
     base: Base,
@@ -130,11 +113,11 @@ pub struct Rollout {
     start_step: u32,
 }
 
-impl Rollout {
+impl Recorder {
     /// A rollout of `mission` from its start.
-    pub fn new(mission: &Mission, base: Base, post: Post, cancel: Cancel) -> Rollout {
+    pub fn new(mission: &Mission, base: Base, post: Post, cancel: Cancel) -> Recorder {
         let (env, obs, info) = Env::start(mission);
-        Rollout {
+        Recorder {
             env,
             obs,
             base,
@@ -216,7 +199,7 @@ impl Rollout {
     }
 }
 
-impl Stepper for Rollout {
+impl Stepper for Recorder {
     fn next_rows(&mut self, obs: &mut Vec<f32>) -> Result<Need, PlanError> {
         loop {
             if self.plan.is_some() {

@@ -1,6 +1,6 @@
 //! Start-up and serving: `Application::build` loads and checks every model and binds
 //! the listener (reading the real port back, so port 0 works in tests); `run` serves
-//! (through [`super::server`]) until the shutdown future resolves, then turns readiness
+//! (through [`crate::service::http::server`]) until the shutdown future resolves, then turns readiness
 //! off, keeps serving for the drain period, stops accepting and lets in-flight requests
 //! finish.
 
@@ -23,15 +23,18 @@ use tower_http::trace::TraceLayer;
 use utoipa::OpenApi;
 use utoipa_swagger_ui::SwaggerUi;
 
-use super::auth::{require_auth, Tokens};
-use super::config::ServeConfig;
-use super::error::problem_layer;
-use super::openapi::ApiDoc;
-use super::routes::{health, models, page, plan, scenarios};
-use super::server::ConnLimits;
-use super::state::{AppState, Registry, SearchLimits};
+use crate::api::plan::Limits;
 use crate::policy::runtime::default_library_path;
 use crate::policy::{init_runtime, OnnxPolicy};
+use crate::service::app::registry::Registry;
+use crate::service::app::state::AppState;
+use crate::service::app::tokens::Tokens;
+use crate::service::config::ServeConfig;
+use crate::service::error::problem_layer;
+use crate::service::http::auth::require_auth;
+use crate::service::http::openapi::ApiDoc;
+use crate::service::http::routes::{health, models, page, plan, scenarios};
+use crate::service::http::server::ConnLimits;
 
 /// A built, bound, not yet running service.
 pub struct Application {
@@ -131,7 +134,7 @@ pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
         .layer(DefaultBodyLimit::max(cfg.max_body_bytes))
         .layer(axum::middleware::from_fn_with_state(
             cfg.max_body_bytes,
-            super::layers::refuse_oversized,
+            crate::service::http::layers::refuse_oversized,
         ))
         .layer(TimeoutLayer::with_status_code(
             StatusCode::REQUEST_TIMEOUT,
@@ -139,8 +142,10 @@ pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
         ))
         .layer(cors)
         .layer(axum::middleware::from_fn(problem_layer))
-        .layer(axum::middleware::from_fn(super::metrics::track))
-        .layer(axum::middleware::from_fn(super::layers::security_headers))
+        .layer(axum::middleware::from_fn(crate::service::metrics::track))
+        .layer(axum::middleware::from_fn(
+            crate::service::http::layers::security_headers,
+        ))
         .layer(
             TraceLayer::new_for_http()
                 .make_span_with(|req: &axum::http::Request<_>| {
@@ -150,7 +155,7 @@ pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
                     let path = &path[..path.floor_char_boundary(200)];
                     tracing::info_span!(
                         "request",
-                        method = super::metrics::method_label(req.method()),
+                        method = crate::service::metrics::method_label(req.method()),
                         path,
                         plan_id = tracing::field::Empty
                     )
@@ -180,9 +185,9 @@ impl Application {
             );
             registry.insert(policy).map_err(anyhow::Error::msg)?;
         }
-        let stats = Arc::new(super::state::Stats::default());
-        let engine = super::engine::Engine::start(
-            super::engine::EngineConfig {
+        let stats = Arc::new(crate::service::compute::stats::Stats::default());
+        let engine = crate::service::compute::engine::Engine::start(
+            crate::service::compute::engine::EngineConfig {
                 threads: workers,
                 max_batch: cfg.max_batch.max(1),
                 batch_wait: Duration::from_micros(cfg.batch_wait_us),
@@ -195,12 +200,12 @@ impl Application {
             ready: Arc::new(AtomicBool::new(false)),
             admission: Arc::new(Semaphore::new(cfg.max_in_flight.max(1))),
             workers: Arc::new(Semaphore::new(workers)),
-            max_steps: cfg.max_steps,
-            search_limits: SearchLimits {
+            limits: Limits {
+                max_steps: cfg.max_steps,
                 candidates: cfg.max_search_candidates.max(1),
                 iterations: cfg.max_search_iterations.max(1),
                 samples: cfg.max_uncertainty_samples.max(1),
-                time_limit: Duration::from_secs_f64(cfg.search_time_limit_s.max(0.001)),
+                time_limit: Some(Duration::from_secs_f64(cfg.search_time_limit_s.max(0.001))),
             },
             max_in_flight: cfg.max_in_flight.max(1),
             tokens: tokens(&cfg)?,
@@ -255,7 +260,7 @@ impl Application {
         ready.store(true, Ordering::SeqCst);
         let drain = self.drain;
         let upkeep = tokio::spawn(async {
-            let handle = super::metrics::handle();
+            let handle = crate::service::metrics::handle();
             let mut tick = tokio::time::interval(Duration::from_secs(5));
             loop {
                 tick.tick().await;
@@ -272,7 +277,9 @@ impl Application {
             tokio::time::sleep(drain).await;
             tracing::info!("closing the listener; finishing in-flight requests");
         };
-        let result = super::server::serve(self.listener, self.router, self.limits, signal).await;
+        let result =
+            crate::service::http::server::serve(self.listener, self.router, self.limits, signal)
+                .await;
         upkeep.abort();
         result
     }

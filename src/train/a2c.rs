@@ -2,14 +2,15 @@
 //! GAE advantage) per short round, on the same network, losses and tricks as PPO but
 //! without the ratio or its clipping.
 
-use super::common::{Coefs, LossStats, Rollout, Surrogate};
+use super::collect::Transitions;
+use super::learner::Learner;
+use super::loss::{Coefs, LossStats, Surrogate};
 use super::ppo::minibatch_epochs;
-use super::run::TrainerState;
 
 /// One A2C update: a single gradient step on the whole round.
 pub fn update(
-    st: &mut TrainerState,
-    r: &Rollout,
+    st: &mut Learner<'_>,
+    r: &Transitions,
     adv: &[f32],
     targets: &[f32],
     frac: f64,

@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 
+use super::config::base_scenario;
 use super::config::TrainConfig;
-use super::run::{base_scenario, TrainerState};
+use super::run::TrainerState;
 use crate::eval::EvalReport;
 use crate::policy::{contract::PolicyMeta, export::to_onnx};
 

@@ -10,9 +10,11 @@
 //! The heading loss is periodic, (1 − cos πΔ)/π², because headings ±π are the same
 //! direction: a squared error would average a target of +0.99 and −0.99 into 0, east.
 
-use super::common::{gae, supervised_step, Adam, Rollout};
+use super::collect::{gae, Transitions};
+use super::config::base_scenario;
 use super::grad::forward;
-use super::run::{base_scenario, TrainerState};
+use super::learner::Learner;
+use super::optim::{supervised_step, Adam};
 use crate::rng::Rng;
 use crate::sim::tactic::scripted_action;
 use crate::sim::ActionFrame;
@@ -49,17 +51,17 @@ impl Dataset {
 /// are the labels) and the Monte-Carlo returns of the flown actions (λ = 1, V = 0; the
 /// unfinished tails are cut at the end).
 fn label_rollout(
-    st: &TrainerState,
+    st: &Learner<'_>,
     venv: &mut crate::sim::VecEnv,
     obs: &mut Vec<f32>,
     steps: usize,
     learner: bool,
-) -> (Rollout, Vec<f32>) {
+) -> (Transitions, Vec<f32>) {
     let n = venv.len();
-    let mut r = Rollout {
+    let mut r = Transitions {
         num_envs: n,
         num_steps: steps,
-        ..Rollout::default()
+        ..Transitions::default()
     };
     for _ in 0..steps {
         let labels: Vec<f32> = venv
@@ -115,7 +117,7 @@ pub fn imitation_loss(
 }
 
 /// Value targets in the network's (possibly normalised) value scale.
-fn value_targets(st: &TrainerState, returns: &[f32]) -> Vec<f32> {
+fn value_targets(st: &Learner<'_>, returns: &[f32]) -> Vec<f32> {
     if st.cfg.tricks.value_norm {
         let (m, s) = (st.net.value_offset, st.net.value_scale);
         returns.iter().map(|x| (x - m) / s).collect()
@@ -126,7 +128,7 @@ fn value_targets(st: &TrainerState, returns: &[f32]) -> Vec<f32> {
 
 /// `epochs` passes of minibatch regression of the policy mean onto the labels (periodic
 /// loss on headings, squared on speeds) and of the value onto the targets.
-fn fit(st: &mut TrainerState, data: &Dataset, epochs: usize, adam: &mut Adam, stats: &mut BcStats) {
+fn fit(st: &mut Learner<'_>, data: &Dataset, epochs: usize, adam: &mut Adam, stats: &mut BcStats) {
     let cfg = st.cfg.clone();
     let (d, a_dim) = (st.net.obs_dim, st.net.act_dim);
     let mut idx: Vec<usize> = (0..data.len(d)).collect();
@@ -180,10 +182,10 @@ fn fit(st: &mut TrainerState, data: &Dataset, epochs: usize, adam: &mut Adam, st
 
 /// Clones the scripted tactic into `st.net` (see the module docs), then runs the
 /// configured DAgger rounds.
-pub fn warm_start(st: &mut TrainerState) -> anyhow::Result<BcStats> {
+pub fn warm_start(st: &mut Learner<'_>, venv: &crate::sim::VecEnv) -> anyhow::Result<BcStats> {
     let cfg = st.cfg.clone();
     let _ = base_scenario(&cfg)?;
-    let mut venv = st.venv.clone();
+    let mut venv = venv.clone();
     let mut obs = venv.reset(Rng::derive(cfg.seed, 4).next_u64());
     let n = venv.len();
     let steps = (cfg.bc_steps as usize).div_ceil(n).max(1);

@@ -20,9 +20,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::bc::imitation_loss;
-use super::common::{supervised_step, Adam};
 use super::grad::forward;
-use super::run::TrainerState;
+use super::learner::Learner;
+use super::optim::{supervised_step, Adam};
 use crate::planner::search::{plan_with_search, Prior, SearchMode, SearchOptions};
 use crate::planner::{plan_mission, Cancel};
 use crate::rng::Rng;
@@ -30,61 +30,6 @@ use crate::sim::bound::remaining_steps;
 use crate::sim::randomise::sample_situation;
 use crate::sim::situation::Underway;
 use crate::sim::{ActionFrame, Env, Mission, Outcome};
-
-/// Settings of search-guided training.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ExitConfig {
-    /// Search for labels every this many rounds (0 = off, the paper's setting).
-    pub every: usize,
-    /// Starts drawn per search round; those the policy already wins cost one rollout.
-    pub starts: usize,
-    /// Search candidates per iteration.
-    pub candidates: usize,
-    /// Search iterations at most.
-    pub iterations: usize,
-    /// The search's temperature on the policy's own noise.
-    pub temperature: f32,
-    /// Search for the shortest success within the budget (`best`) instead of the first.
-    pub best: bool,
-    /// Also search from starts the policy wins, when its mission is longer than this
-    /// many times the physical lower bound (0 = only failures).
-    pub slow_factor: f64,
-    /// Also label the plans the policy already wins with its own actions
-    /// (self-imitation), so that the supervised steps hold what works instead of pulling
-    /// the network towards the hard cases alone.
-    pub anchor: bool,
-    /// Where the policy fails, first search from its own plan rewound this many steps
-    /// before the failure (in order; the policy's steps up to there are kept), so the
-    /// labels correct the states the policy itself reaches; then, if none of those is
-    /// solved, from the start. Empty: from the start only.
-    pub rewind: Vec<usize>,
-    /// Supervised minibatch steps on the buffer after every round.
-    pub minibatches: usize,
-    /// Labelled transitions kept at most (oldest dropped first).
-    pub buffer: usize,
-    /// Adam step size of the supervised steps.
-    pub lr: f64,
-}
-
-impl Default for ExitConfig {
-    fn default() -> Self {
-        ExitConfig {
-            every: 0,
-            starts: 32,
-            candidates: 64,
-            iterations: 8,
-            temperature: 3.0,
-            best: false,
-            slow_factor: 0.0,
-            anchor: false,
-            rewind: Vec::new(),
-            minibatches: 8,
-            buffer: 50_000,
-            lr: 3e-4,
-        }
-    }
-}
 
 /// What search-guided training keeps between rounds (saved in checkpoints).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -127,13 +72,13 @@ pub struct ExitRound {
 }
 
 impl ExitState {
-    /// An empty buffer for `st`'s network.
-    pub fn new(st: &TrainerState) -> ExitState {
+    /// An empty buffer for `net`, its stream drawn from the run's `seed`.
+    pub fn new(net: &crate::policy::network::ActorCritic, seed: u64) -> ExitState {
         ExitState {
             obs: Vec::new(),
             actions: Vec::new(),
-            adam: Adam::new(&st.net.param_slices()),
-            rng: Rng::derive(st.cfg.seed, 5),
+            adam: Adam::new(&net.param_slices()),
+            rng: Rng::derive(seed, 5),
             searched: 0,
             solved: 0,
             drawn: 0,
@@ -149,13 +94,19 @@ impl ExitState {
 }
 
 /// Draws starts, searches where the policy fails, and adds the found plans' labels.
-pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
+pub fn search_round(
+    st: &mut Learner<'_>,
+    exit: &mut Option<ExitState>,
+    venv: &crate::sim::VecEnv,
+) -> anyhow::Result<ExitRound> {
     let cfg = st.cfg.exit.clone();
     let net = st.export_net();
     let log_std = net.log_std.clone();
-    let mut ex = st.exit.take().unwrap_or_else(|| ExitState::new(st));
+    let mut ex = exit
+        .take()
+        .unwrap_or_else(|| ExitState::new(st.net, st.cfg.seed));
     let mut out = ExitRound::default();
-    let envs = st.venv.envs();
+    let envs = venv.envs();
     for k in 0..cfg.starts {
         let sc = envs[k % envs.len()].scenario().clone();
         let situation = sample_situation(&sc, sc.randomisation, &mut ex.rng);
@@ -222,7 +173,7 @@ pub fn search_round(st: &mut TrainerState) -> anyhow::Result<ExitRound> {
     ex.solved += out.solved as u64;
     ex.anchored += out.anchored as u64;
     ex.rewound += out.rewound as u64;
-    st.exit = Some(ex);
+    *exit = Some(ex);
     Ok(out)
 }
 
@@ -285,13 +236,13 @@ fn label(frame: ActionFrame, j: usize, v: f32) -> f32 {
 /// `exit.minibatches` supervised steps of the policy mean on random minibatches of the
 /// buffer (the value head is left to the RL update). Returns the mean policy loss, if
 /// any step ran.
-pub fn fit(st: &mut TrainerState) -> Option<f64> {
+pub fn fit(st: &mut Learner<'_>, exit: &mut Option<ExitState>) -> Option<f64> {
     let cfg = st.cfg.clone();
-    let mut ex = st.exit.take()?;
+    let mut ex = exit.take()?;
     let (d, a_dim) = (st.net.obs_dim, st.net.act_dim);
     let n = ex.len(d);
     if n == 0 || cfg.exit.minibatches == 0 {
-        st.exit = Some(ex);
+        *exit = Some(ex);
         return None;
     }
     let m = cfg.minibatch_size.clamp(1, n);
@@ -328,6 +279,6 @@ pub fn fit(st: &mut TrainerState) -> Option<f64> {
         );
         total += loss;
     }
-    st.exit = Some(ex);
+    *exit = Some(ex);
     Some(total / cfg.exit.minibatches as f64)
 }

@@ -2,9 +2,16 @@
 //! and TRPO as baselines, on the same networks and environments.
 //!
 //! # Layout
+//! Files import down this list, never up (`scripts/module-cycles.py` checks it): the
+//! training loop ([`run`]) calls the algorithms, which take a [`learner::Learner`] and
+//! never the loop's state.
 //! * [`config`] — the documented run configuration (paper Table 5 defaults), TOML.
 //! * [`grad`] — batched forward, backward and forward-mode passes of the network.
-//! * [`common`] — Adam, clipping, running statistics, rollouts, GAE, the losses.
+//! * [`stats`] — running statistics (eqs. 17, 19).
+//! * [`optim`] — Adam, clipping, the supervised step.
+//! * [`loss`] — the Gaussian policy's loss and its gradient (eqs. 6–10, 15, 16).
+//! * [`collect`] — a round's transitions from the environments, GAE (eq. 11).
+//! * [`learner`] — `Learner`, the small value every update takes.
 //! * [`ppo`], [`a2c`], [`trpo`] — one update rule per algorithm.
 //! * [`bc`] — optional warm start: behaviour cloning of the scripted tactic.
 //! * [`exit`] — optional search-guided training: the plan-time search as teacher.
@@ -15,13 +22,17 @@
 pub mod a2c;
 pub mod artifact;
 pub mod bc;
-pub mod common;
+pub mod collect;
 pub mod config;
 pub mod exit;
 pub mod grad;
+pub mod learner;
+pub mod loss;
+pub mod optim;
 pub mod plot;
 pub mod ppo;
 pub mod run;
+pub mod stats;
 pub mod trpo;
 
 pub use artifact::{write_model, ModelFiles};

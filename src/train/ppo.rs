@@ -3,17 +3,16 @@
 //! learning rate and the clip range decaying linearly (eqs. 20, 21) when those tricks
 //! are on.
 
-use super::common::{
-    clip_grad_norm, loss_and_grad, normalise_advantages, Coefs, LossStats, Minibatch, Rollout,
-    Surrogate,
-};
-use super::run::TrainerState;
+use super::collect::{normalise_advantages, Transitions};
+use super::learner::Learner;
+use super::loss::{loss_and_grad, Coefs, LossStats, Minibatch, Surrogate};
+use super::optim::{clamp_log_std, clip_grad_norm};
 
 /// One PPO update on a round. `targets` are value targets in the value head's units;
 /// `frac` is the remaining fraction of training (1 → 0) for the schedules.
 pub fn update(
-    st: &mut TrainerState,
-    r: &Rollout,
+    st: &mut Learner<'_>,
+    r: &Transitions,
     adv: &[f32],
     targets: &[f32],
     frac: f64,
@@ -40,8 +39,8 @@ pub fn update(
 /// epoch of one minibatch with the vanilla surrogate).
 #[allow(clippy::too_many_arguments)]
 pub fn minibatch_epochs(
-    st: &mut TrainerState,
-    r: &Rollout,
+    st: &mut Learner<'_>,
+    r: &Transitions,
     adv: &[f32],
     targets: &[f32],
     surrogate: Surrogate,
@@ -83,7 +82,7 @@ pub fn minibatch_epochs(
             clip_grad_norm(&mut grads, st.cfg.max_grad_norm);
             st.adam
                 .step(st.net.param_slices_mut(), grads.param_slices(), lr);
-            super::common::clamp_log_std(&mut st.net, st.cfg.log_std_max);
+            clamp_log_std(&mut st.net, st.cfg.log_std_max);
             total.policy_loss += s.policy_loss;
             total.value_loss += s.value_loss;
             total.entropy += s.entropy;

@@ -11,8 +11,14 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::common::{collect, gae, Adam, LossStats, RunningStats};
+use super::collect::{collect, gae};
+use super::config::base_scenario;
 use super::config::{Algorithm, TrainConfig, TrainRandomisation};
+use super::exit::ExitState;
+use super::learner::{frozen, Learner};
+use super::loss::LossStats;
+use super::optim::{clamp_log_std, Adam};
+use super::stats::RunningStats;
 use crate::eval::{eval_sets, evaluate, EvalReport, TRAINING_EVAL_SEED};
 use crate::policy::network::{ActorCritic, NetShape};
 use crate::rng::Rng;
@@ -51,7 +57,7 @@ pub struct TrainerState {
     pub best: Option<BestNet>,
     /// Search-guided training's buffer and counters (with `exit.every > 0`).
     #[serde(default)]
-    pub exit: Option<super::exit::ExitState>,
+    pub exit: Option<ExitState>,
 }
 
 /// A network kept for scoring best on the in-training evaluation set.
@@ -154,16 +160,6 @@ impl Metrics {
             self.wall_time_s
         )
     }
-}
-
-/// The scenario of `cfg` with its reward and observation.
-pub fn base_scenario(cfg: &TrainConfig) -> Result<Scenario> {
-    let mut sc = Scenario::by_name(&cfg.scenario)
-        .with_context(|| format!("unknown scenario `{}`", cfg.scenario))?;
-    sc.reward = cfg.reward;
-    sc.observation = cfg.observation;
-    sc.action_frame = cfg.action_frame;
-    Ok(sc)
 }
 
 fn env_scenarios(cfg: &TrainConfig, base: &Scenario) -> Vec<Scenario> {
@@ -315,7 +311,7 @@ impl TrainerState {
         net.log_std.iter_mut().for_each(|l| *l = cfg.init_log_std);
         if let Some(dir) = &cfg.init_from {
             (net, obs_stats, ret_stats) = initial_from(&cfg, dir, &net)?;
-            super::common::clamp_log_std(&mut net, cfg.log_std_max);
+            clamp_log_std(&mut net, cfg.log_std_max);
         }
         let adam = Adam::new(&net.param_slices());
         Ok(TrainerState {
@@ -371,19 +367,27 @@ impl TrainerState {
         };
         let stats: LossStats = match cfg.algorithm {
             _ if !cfg.rl => LossStats::default(),
-            Algorithm::Ppo => super::ppo::update(self, &rollout, &adv, &targets, frac),
-            Algorithm::A2c => super::a2c::update(self, &rollout, &adv, &targets, frac),
-            Algorithm::Trpo => super::trpo::update(self, &rollout, &adv, &targets, frac),
+            Algorithm::Ppo => {
+                super::ppo::update(&mut self.learner().0, &rollout, &adv, &targets, frac)
+            }
+            Algorithm::A2c => {
+                super::a2c::update(&mut self.learner().0, &rollout, &adv, &targets, frac)
+            }
+            Algorithm::Trpo => {
+                super::trpo::update(&mut self.learner().0, &rollout, &adv, &targets, frac)
+            }
         };
         if cfg.tricks.obs_norm {
             self.obs_stats.update(&rollout.obs);
         }
         let (mut exit_round, mut exit_loss) = (None, None);
         if cfg.exit.every > 0 {
-            if self.round.is_multiple_of(cfg.exit.every) {
-                exit_round = Some(super::exit::search_round(self)?);
+            let search_now = self.round.is_multiple_of(cfg.exit.every);
+            let (mut learner, venv, exit) = self.learner();
+            if search_now {
+                exit_round = Some(super::exit::search_round(&mut learner, exit, venv)?);
             }
-            exit_loss = super::exit::fit(self);
+            exit_loss = super::exit::fit(&mut learner, exit);
         }
         self.round += 1;
         self.global_step += cfg.batch_size() as u64;
@@ -433,12 +437,31 @@ impl TrainerState {
 
     /// The network as it would be exported now (current normalisation frozen in).
     pub fn export_net(&self) -> ActorCritic {
-        let mut net = self.net.clone();
-        if self.cfg.tricks.obs_norm {
-            net.obs_mean = self.obs_stats.mean_f32();
-            net.obs_std = self.obs_stats.std_f32();
-        }
-        net
+        frozen(&self.cfg, &self.net, &self.obs_stats)
+    }
+
+    /// The behaviour-cloning warm start ([`super::bc::warm_start`]) on this run.
+    pub fn warm_start(&mut self) -> Result<super::bc::BcStats> {
+        let (mut learner, venv, _) = self.learner();
+        let venv = venv.clone();
+        super::bc::warm_start(&mut learner, &venv)
+    }
+
+    /// The parts an algorithm's update works on, and beside them the environments and
+    /// the search-guided state (borrowed apart, so one call can take all three).
+    pub fn learner(&mut self) -> (Learner<'_>, &VecEnv, &mut Option<ExitState>) {
+        (
+            Learner {
+                cfg: &self.cfg,
+                net: &mut self.net,
+                adam: &mut self.adam,
+                rng: &mut self.rng,
+                obs_stats: &mut self.obs_stats,
+                ret_stats: &mut self.ret_stats,
+            },
+            &self.venv,
+            &mut self.exit,
+        )
     }
 }
 
@@ -513,7 +536,7 @@ pub fn train_until(
         .open(run.metrics())?;
     if state.cfg.bc_steps > 0 && !state.warm_started {
         let t0 = Instant::now();
-        let bc = super::bc::warm_start(&mut state)?;
+        let bc = state.warm_start()?;
         state.warm_started = true;
         state.wall_time_s += t0.elapsed().as_secs_f64();
         if progress {

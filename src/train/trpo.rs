@@ -7,12 +7,13 @@
 //! F v = Jᵀ Σ⁻¹ J v / N for the mean parameters (J v exactly by forward mode,
 //! Jᵀ(·) by one backward pass) plus 2·v on the log-σ block, plus damping.
 
-use super::common::{
-    clip_grad_norm, gaussian_entropy, gaussian_logp, loss_and_grad, normalise_advantages, Coefs,
-    LossStats, Minibatch, Rollout, Surrogate,
-};
+use super::collect::{normalise_advantages, Transitions};
 use super::grad::{backward, forward, jvp_mean, Tape};
-use super::run::TrainerState;
+use super::learner::Learner;
+use super::loss::{
+    gaussian_entropy, gaussian_logp, loss_and_grad, Coefs, LossStats, Minibatch, Surrogate,
+};
+use super::optim::{clamp_log_std, clip_grad_norm};
 use crate::policy::network::ActorCritic;
 
 /// The policy parameters as one vector (actor trunk, mean head, log-σ).
@@ -101,8 +102,8 @@ fn conjugate_gradient(fvp: impl Fn(&[f32]) -> Vec<f32>, g: &[f32], iters: usize)
 /// `targets` are value targets in the value head's units; `frac` is the remaining
 /// fraction of training (1 → 0) for the learning-rate schedule of the critic.
 pub fn update(
-    st: &mut TrainerState,
-    r: &Rollout,
+    st: &mut Learner<'_>,
+    r: &Transitions,
     adv: &[f32],
     targets: &[f32],
     frac: f64,
@@ -121,7 +122,7 @@ pub fn update(
 ///
 /// Kept whole: the steps share θ_old's tape and gradient, and read as the algorithm
 /// in Schulman et al.'s order.
-fn policy_step(st: &mut TrainerState, r: &Rollout, adv: &[f32]) -> LossStats {
+fn policy_step(st: &mut Learner<'_>, r: &Transitions, adv: &[f32]) -> LossStats {
     let cfg = st.cfg.clone();
     let ent = cfg.entropy_coef();
     let a_dim = st.net.act_dim;
@@ -200,7 +201,7 @@ fn policy_step(st: &mut TrainerState, r: &Rollout, adv: &[f32]) -> LossStats {
         let mu_new = forward(&cand, &r.obs).mu;
         let kl = mean_kl(&mu_old, &ls_old, &mu_new, &cand.log_std);
         if kl <= cfg.trpo.max_kl * 1.5 && surrogate(&cand, &mu_new) > l_old {
-            st.net = cand;
+            *st.net = cand;
             accepted = true;
             kl_final = kl;
             break;
@@ -209,7 +210,7 @@ fn policy_step(st: &mut TrainerState, r: &Rollout, adv: &[f32]) -> LossStats {
     if !accepted {
         tracing::debug!("trpo: line search found no acceptable step");
     }
-    super::common::clamp_log_std(&mut st.net, st.cfg.log_std_max);
+    clamp_log_std(&mut st.net, st.cfg.log_std_max);
     stats.approx_kl = kl_final;
     stats
 }
@@ -218,7 +219,7 @@ fn policy_step(st: &mut TrainerState, r: &Rollout, adv: &[f32]) -> LossStats {
 /// steps at learning rate `lr` on the value loss alone (zero advantages give zero
 /// policy gradient, and the policy gradients are cleared besides). Returns the mean
 /// value loss over the minibatches (0 if there were none).
-fn fit_critic(st: &mut TrainerState, r: &Rollout, targets: &[f32], lr: f64) -> f64 {
+fn fit_critic(st: &mut Learner<'_>, r: &Transitions, targets: &[f32], lr: f64) -> f64 {
     let cfg = st.cfg.clone();
     let (d, a_dim) = (st.net.obs_dim, st.net.act_dim);
     let n = r.obs.len() / d;

@@ -17,7 +17,7 @@ pub struct TestApp {
     pub client: reqwest::Client,
     pub stop: Option<oneshot::Sender<()>>,
     pub handle: tokio::task::JoinHandle<std::io::Result<()>>,
-    pub state: sead_planner::service::state::AppState,
+    pub state: sead_planner::service::app::state::AppState,
 }
 
 impl TestApp {
@@ -381,7 +381,7 @@ async fn the_committed_spec_matches_the_code() {
     )
     .expect("openapi/openapi.json (regenerate: cargo run -- openapi > openapi/openapi.json)");
     assert!(
-        committed == sead_planner::service::openapi::openapi_json(),
+        committed == sead_planner::service::http::openapi::openapi_json(),
         "openapi/openapi.json is stale: regenerate with `cargo run -- openapi > openapi/openapi.json`"
     );
 }

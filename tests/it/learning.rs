@@ -434,7 +434,7 @@ fn distilling_the_search_alone_learns_to_win_and_then_keeps_the_wins() {
     cfg.exit.lr = 1e-3;
     let dir = tempfile::tempdir().unwrap();
     let before = TrainerState::new(cfg.clone()).unwrap();
-    let sc = sead_planner::train::run::base_scenario(&cfg).unwrap();
+    let sc = sead_planner::train::config::base_scenario(&cfg).unwrap();
     let nominal = sead_planner::sim::Situation::nominal(&sc);
     assert_ne!(
         plan(&sc, &nominal, &before.export_net()).unwrap().outcome,

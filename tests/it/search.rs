@@ -3,10 +3,10 @@
 
 use reqwest::StatusCode;
 use sead_planner::eval::{eval_sets, TRAINING_EVAL_SEED};
-use sead_planner::planner::batch::{run_lockstep, Horizon};
 use sead_planner::planner::robust::{estimate, Uncertainty};
 use sead_planner::planner::search::{plan_with_search, Prior, SearchMode, SearchOptions};
 use sead_planner::planner::{plan_mission, Cancel, Controller, PlanError, Scripted};
+use sead_planner::planner::{run_lockstep, Horizon};
 use sead_planner::policy::OnnxPolicy;
 use sead_planner::rng::Rng;
 use sead_planner::sim::{Env, Mission, Scenario, Situation};

@@ -6,8 +6,9 @@ use sead_planner::policy::contract::PolicyMeta;
 use sead_planner::policy::export::to_onnx;
 use sead_planner::policy::OnnxPolicy;
 use sead_planner::sim::Situation;
+use sead_planner::train::config::base_scenario;
 use sead_planner::train::config::TrainRandomisation;
-use sead_planner::train::run::{base_scenario, evaluate_net, load_checkpoint, train, train_until};
+use sead_planner::train::run::{evaluate_net, load_checkpoint, train, train_until};
 use sead_planner::train::{write_model, Algorithm, TrainConfig, TrainerState};
 
 use crate::helpers::{discounted_plan_return, ort_env};
@@ -247,7 +248,7 @@ fn behaviour_cloning_with_dagger_clones_the_scripted_tactic() {
     let before = TrainerState::new(cfg.clone()).unwrap();
     let err_before = clone_error(&cfg, &before.export_net());
     let mut st = TrainerState::new(cfg.clone()).unwrap();
-    let stats = sead_planner::train::bc::warm_start(&mut st).unwrap();
+    let stats = st.warm_start().unwrap();
     // The demonstrations plus one DAgger round of the learner's own states.
     assert_eq!(stats.transitions, 8192 + 4096);
     assert!(stats.policy_loss.is_finite() && stats.value_loss.is_finite());
@@ -258,7 +259,7 @@ fn behaviour_cloning_with_dagger_clones_the_scripted_tactic() {
     );
     // Deterministic like the rest of training.
     let mut again = TrainerState::new(cfg.clone()).unwrap();
-    sead_planner::train::bc::warm_start(&mut again).unwrap();
+    again.warm_start().unwrap();
     assert_eq!(bits(&again), bits(&st));
 }
 

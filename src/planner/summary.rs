@@ -1,19 +1,8 @@
-//! The batched rollout engine: many rollouts stepped in lockstep, with one
-//! [`Controller::act_batch`] call over every live rollout's observation per step (one
-//! ONNX Runtime call of batch K instead of K calls of batch 1). Finished rollouts drop
-//! out. The search's candidates, Monte-Carlo samples of uncertain starts and (later)
-//! plans from many requests all go through it.
-//!
-//! A rollout here keeps only its summary (outcome, steps, safety margin, return); the
-//! plan of the one that matters is flown again by [`super::plan_cancellable`], which
-//! records the decisions. Both take their actions from the same controller, and a
-//! test checks that a row's actions do not depend on the batch around it, so the replay
-//! is the rollout.
+//! What a rollout that records no plan keeps: its [`Summary`] (outcome, steps, safety
+//! margin, return, the bound on what it still needed), and the [`Horizon`] at which
+//! lockstep rollouts stop.
 
-use crate::sim::{Env, Outcome, Scenario, State, UavRole};
-
-use super::step::{drive, Base, Lockstep};
-use super::{Cancel, Controller, PlanError};
+use crate::sim::{Outcome, Scenario, State, UavRole};
 
 /// How one rollout ended, or how far it got.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,20 +57,4 @@ pub fn margin_km(scenario: &Scenario, state: &State) -> f64 {
         }
     }
     m
-}
-
-/// Steps every environment of `starts` (each with its current observation) in
-/// lockstep with `controller`. `perturb(i, step, action)` may change rollout `i`'s
-/// action for step `step` (from 0) after the controller chose it. Checks `cancel`
-/// before every step. (The [`Lockstep`] stepper, driven by `controller`.)
-pub fn run_lockstep(
-    starts: Vec<(Env, Vec<f32>)>,
-    controller: &dyn Controller,
-    perturb: &mut dyn FnMut(usize, u32, &mut [f32]),
-    horizon: Horizon,
-    cancel: &Cancel,
-) -> Result<Vec<Summary>, PlanError> {
-    let mut run = Lockstep::new(starts, Base::Policy, perturb, horizon, cancel.clone());
-    drive(&mut run, controller)?;
-    Ok(run.into_parts().0)
 }

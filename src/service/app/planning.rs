@@ -1,5 +1,5 @@
 //! The application layer between the handlers and the planner. A planning job is
-//! admitted (503 beyond `max_in_flight`), handed to the engine ([`super::engine`]),
+//! admitted (503 beyond `max_in_flight`), handed to the engine ([`crate::service::compute::engine`]),
 //! which steps it with every other job in flight, and its plan counted in the metrics;
 //! other CPU work (pictures) runs on tokio's blocking pool under the admission and
 //! worker limits. CPU work never runs on the async threads.
@@ -8,13 +8,13 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::OwnedSemaphorePermit;
 
-use super::error::ApiError;
-use super::job::{Actions, PlanJob};
-use super::metrics::RateLimited;
-use super::state::AppState;
 use crate::planner::robust::Robustness;
 use crate::planner::search::{JobExtras, SearchJob, Searched};
-use crate::planner::{Cancel, PlanError};
+use crate::planner::Cancel;
+use crate::service::app::job::PlanJob;
+use crate::service::app::state::AppState;
+use crate::service::error::ApiError;
+use crate::service::metrics::RateLimited;
 
 /// A finished plan with the job that produced it.
 pub struct Planned {
@@ -136,21 +136,15 @@ pub async fn plan(state: &AppState, job: PlanJob) -> Result<Planned, ApiError> {
     let _in_flight = InFlight::new();
     let log_std = job.policy.meta().log_std.clone();
     let extras = JobExtras {
-        sampled: match job.actions {
-            Actions::Sampled { seed } => {
-                Some((log_std.iter().flatten().map(|l| l.exp()).collect(), seed))
-            }
-            Actions::Deterministic => None,
-        },
-        uncertainty: job.uncertainty.clone(),
+        uncertainty: job.plan.uncertainty.clone(),
     };
     let cancel = Cancel::new();
     let guard = CancelOnDrop(Some(cancel.clone()));
     let t0 = Instant::now();
     let work = SearchJob::new(
-        job.mission.clone(),
+        job.plan.mission.clone(),
         log_std,
-        job.search.clone(),
+        job.plan.actions.clone(),
         extras,
         cancel,
     );
@@ -167,7 +161,7 @@ pub async fn plan(state: &AppState, job: PlanJob) -> Result<Planned, ApiError> {
     let failure = plan.outcome.failure().map(|f| f.reason().as_str());
     metrics::counter!(
         "sead_plans_total",
-        "scenario" => job.mission.scenario().name.clone(),
+        "scenario" => job.plan.mission.scenario().name.clone(),
         "status" => plan.outcome.status().as_str(),
         "reason" => failure.unwrap_or("none"),
     )
@@ -183,7 +177,7 @@ pub async fn plan(state: &AppState, job: PlanJob) -> Result<Planned, ApiError> {
     // One line per plan is for debugging (RUST_LOG=sead_planner=debug): at thousands of
     // plans a second the log would cost more than the plans.
     tracing::debug!(
-        plan_id = job.plan_id,
+        plan_id = job.plan.plan_id,
         status = plan.outcome.status().as_str(),
         reason = failure,
         steps = plan.steps,
@@ -196,21 +190,4 @@ pub async fn plan(state: &AppState, job: PlanJob) -> Result<Planned, ApiError> {
         searched,
         robustness,
     })
-}
-
-/// What planning counted: a rollout stopped because its request was gone (the engine
-/// calls it), or finished.
-pub fn count_outcome(stats: &super::state::Stats, out: &Result<(), &PlanError>) {
-    use std::sync::atomic::Ordering;
-    match out {
-        Err(PlanError::Cancelled { steps }) => {
-            stats.plans_cancelled.fetch_add(1, Ordering::Relaxed);
-            metrics::counter!("sead_plans_cancelled_total").increment(1);
-            metrics::counter!("sead_steps_simulated_total").increment(*steps as u64);
-        }
-        Ok(()) => {
-            stats.plans_completed.fetch_add(1, Ordering::Relaxed);
-        }
-        Err(_) => {}
-    }
 }

@@ -6,9 +6,9 @@ use axum::http::header;
 use axum::response::IntoResponse;
 use axum::Json;
 
-use crate::service::dto::Health;
+use crate::service::app::state::AppState;
 use crate::service::error::{ApiError, Problem};
-use crate::service::state::AppState;
+use crate::service::http::dto::Health;
 
 /// Liveness: the process is up.
 #[utoipa::path(get, path = "/healthz", tag = "health",

@@ -1,286 +1,19 @@
-//! Planning by search: the policy proposes, the simulator decides.
-//!
-//! A candidate is the policy flown closed-loop with an offset added to its actions at
-//! every step: `a_t = μ(s_t) + δ_t`. The offsets are drawn from a Gaussian around a mean
-//! sequence `m_t` with standard deviations `σ_t`, time-correlated (AR(1), correlation
-//! [`RHO`] per step) so that a candidate commits to a manoeuvre instead of jittering.
-//! The first distribution is the policy's own action noise times a temperature around a
-//! zero mean; each iteration refits `m_t` and `σ_t` to the best candidates (the
-//! cross-entropy method, in the style of MPPI with a policy prior). Candidate 0 of the
-//! first iteration is the policy itself, so a search is never worse than the
-//! deterministic rollout.
-//!
-//! Candidates are ranked lexicographically: success first; among successes the shorter
-//! mission, then the larger safety margin (the closest approach to a live SAM's current
-//! engagement range); then the candidates stopped at the horizon (no slower candidate
-//! is flown past the best success), by the earliest they could still succeed (their
-//! steps plus `sim::bound`'s lower bound from where they stopped); last the failures,
-//! by the return of the scenario's reward (its progress score). All candidates of an iteration run in lockstep on the batched
-//! engine ([`super::batch`]), and none runs past the best success found so far. The
-//! winner is flown again with the same offsets to record its plan, so the plan is the
-//! simulator's own and correct by construction.
-//!
-//! With [`Prior::None`] there is no policy: candidates are open-loop action sequences
-//! from a broad Gaussian, refined the same way — the search-only planners of the
-//! paper's §1, made measurable.
-//!
-//! Deterministic: the same mission, controller and options give the same plan, bit for
-//! bit. The candidate count is the budget that decides the answer; a wall-clock limit
-//! may cut a search short, and the report then says so.
+//! A planning job as a state machine ([`SearchJob`]): the deterministic (or sampled)
+//! rollout, the searches the mode asks for, the winner flown again, the robustness
+//! estimate. [`plan_with_search`] drives one with a single controller; the service's
+//! engine drives many, batched.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
+use super::cem::{Distribution, Rank, Sampler, DEFAULT_POLICY_STD, NO_PRIOR_STD};
+use super::options::{
+    Actions, CandidateId, JobExtras, Prior, SearchMode, SearchOptions, SearchReport, Searched,
+};
+use crate::planner::robust::{estimate_of, open_loop_samples, sample_starts, Estimate, Robustness};
+use crate::planner::step::{Base, Lockstep, Need, Post, Recorder, Stepper, Unchanged};
+use crate::planner::{drive, Cancel, Controller, Horizon, Plan, PlanError, Replay, Summary, Zero};
 use crate::rng::Rng;
-use crate::sim::action::{add_offset, ActionFrame};
-use crate::sim::{Env, Mission, Outcome};
-
-use super::batch::{Horizon, Summary};
-use super::robust::{sample_starts, Estimate, Robustness, Uncertainty};
-use super::step::{drive, Base, Lockstep, Need, Perturb, Post, Rollout, Stepper, Unchanged};
-use super::{Cancel, Controller, Plan, PlanError, Replay, Zero};
-
-/// Correlation of a candidate's offsets from one step to the next.
-pub const RHO: f32 = 0.9;
-/// Weight of the elites when the distribution is refitted.
-pub const ALPHA: f32 = 0.7;
-/// Each candidate's spread relative to the distribution's, in turn: a mix of bolder and
-/// more careful candidates in every iteration, so that no single temperature has to be
-/// right for every start.
-pub const SPREAD: [f32; 4] = [1.0, 2.0, 0.5, 4.0];
-/// Standard deviation of the first distribution without a policy prior (action units).
-pub const NO_PRIOR_STD: f32 = 0.6;
-/// Policy noise assumed when a model records none (action units).
-pub const DEFAULT_POLICY_STD: f32 = 0.1;
-
-/// When to search.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SearchMode {
-    /// Never: the deterministic rollout.
-    None,
-    /// Only when the deterministic rollout does not succeed; stops at the first
-    /// iteration that finds a success.
-    Auto,
-    /// Always, every iteration, for the shortest successful mission within the budget.
-    Best,
-}
-
-impl SearchMode {
-    /// The mode's name: `none`, `auto`, `best`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            SearchMode::None => "none",
-            SearchMode::Auto => "auto",
-            SearchMode::Best => "best",
-        }
-    }
-}
-
-/// Where the candidates come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Prior {
-    /// The policy, offset: closed-loop candidates around it.
-    Policy,
-    /// The policy's deterministic plan, offset: open-loop action sequences around it.
-    Plan,
-    /// Nothing: open-loop action sequences (the search-only baseline).
-    None,
-}
-
-/// How to search.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SearchOptions {
-    /// When to search.
-    pub mode: SearchMode,
-    /// Candidates per iteration.
-    pub candidates: usize,
-    /// Iterations at most.
-    pub iterations: usize,
-    /// Seed of the candidates' offsets.
-    pub seed: u64,
-    /// Multiplies the policy's action noise for the first distribution.
-    pub temperature: f32,
-    /// The policy as prior, or none.
-    pub prior: Prior,
-    /// A wall-clock limit; when it cuts the search short the answer says so (and is
-    /// then no longer determined by the request alone).
-    pub time_limit: Option<Duration>,
-    /// Rank successful candidates by their estimated success probability under this
-    /// uncertainty first (`best` mode).
-    pub robust: Option<Uncertainty>,
-}
-
-impl Default for SearchOptions {
-    fn default() -> Self {
-        SearchOptions {
-            mode: SearchMode::Auto,
-            candidates: 64,
-            iterations: 8,
-            seed: 0,
-            temperature: 3.0,
-            prior: Prior::Policy,
-            time_limit: None,
-            robust: None,
-        }
-    }
-}
-
-/// Which candidate a plan is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct CandidateId {
-    /// Iteration, from 0.
-    pub iteration: usize,
-    /// Candidate within it, from 0.
-    pub candidate: usize,
-}
-
-/// What a search did.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SearchReport {
-    /// The mode asked for.
-    pub mode: SearchMode,
-    /// Whether a search ran (`auto` searches only when the deterministic rollout fails).
-    pub searched: bool,
-    /// Candidates flown.
-    pub candidates: usize,
-    /// Iterations run.
-    pub iterations: usize,
-    /// Candidates that succeeded.
-    pub succeeded: usize,
-    /// The candidate the plan is; `None`: the deterministic rollout.
-    pub winner: Option<CandidateId>,
-    /// How the deterministic rollout ended, and after how many steps.
-    pub deterministic: (Outcome, u32),
-    /// Whether the wall-clock limit stopped the search before its budget.
-    pub cut_short: bool,
-    /// Time spent searching (0 when no search ran).
-    pub compute: Duration,
-}
-
-impl SearchReport {
-    /// The report of a plan made without searching.
-    pub fn skipped(mode: SearchMode, plan: &Plan) -> SearchReport {
-        SearchReport {
-            mode,
-            searched: false,
-            candidates: 0,
-            iterations: 0,
-            succeeded: 0,
-            winner: None,
-            deterministic: (plan.outcome.clone(), plan.steps),
-            cut_short: false,
-            compute: Duration::ZERO,
-        }
-    }
-}
-
-/// A plan made by search, with what made it.
-#[derive(Clone, Debug)]
-pub struct Searched {
-    /// The plan.
-    pub plan: Plan,
-    /// What the search did.
-    pub report: SearchReport,
-}
-
-/// A candidate's rank key: smaller is better.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Rank {
-    class: u8,
-    keys: [f64; 3],
-}
-
-impl Rank {
-    fn of(s: &Summary, robust_p: Option<f64>) -> Rank {
-        match &s.outcome {
-            Some(Outcome::Success) => Rank {
-                class: 0,
-                keys: [-robust_p.unwrap_or(1.0), s.steps as f64, -s.margin_km],
-            },
-            // Stopped at the horizon: the earliest it could still have succeeded.
-            None => Rank {
-                class: 1,
-                keys: [s.steps as f64 + s.remaining, -s.ret, 0.0],
-            },
-            Some(_) => Rank {
-                class: 2,
-                keys: [-s.ret, 0.0, 0.0],
-            },
-        }
-    }
-
-    fn better_than(&self, other: &Rank) -> bool {
-        (self.class, self.keys)
-            .partial_cmp(&(other.class, other.keys))
-            .is_some_and(|o| o.is_lt())
-    }
-}
-
-/// The offsets' distribution: per step a mean and a standard deviation per action value.
-struct Distribution {
-    mean: Vec<Vec<f32>>,
-    std: Vec<Vec<f32>>,
-    floor: Vec<f32>,
-}
-
-impl Distribution {
-    fn new(steps: usize, std0: Vec<f32>) -> Distribution {
-        Distribution {
-            mean: vec![vec![0.0; std0.len()]; steps],
-            std: vec![std0.clone(); steps],
-            floor: std0.iter().map(|s| 0.1 * s).collect(),
-        }
-    }
-
-    /// Moves the distribution toward the elites' offsets, step by step where at least
-    /// two elites reached that step.
-    fn refit(&mut self, elites: &[&Vec<Vec<f32>>]) {
-        for t in 0..self.mean.len() {
-            let at: Vec<&Vec<f32>> = elites.iter().filter_map(|e| e.get(t)).collect();
-            if at.len() < 2 {
-                continue;
-            }
-            for j in 0..self.floor.len() {
-                let n = at.len() as f32;
-                let mu = at.iter().map(|d| d[j]).sum::<f32>() / n;
-                let var = at.iter().map(|d| (d[j] - mu).powi(2)).sum::<f32>() / n;
-                self.mean[t][j] = (1.0 - ALPHA) * self.mean[t][j] + ALPHA * mu;
-                self.std[t][j] =
-                    ((1.0 - ALPHA) * self.std[t][j] + ALPHA * var.sqrt()).max(self.floor[j]);
-            }
-        }
-    }
-}
-
-/// One iteration's candidates: their offsets, drawn as they fly.
-struct Sampler {
-    dist: Distribution,
-    rngs: Vec<Rng>,
-    noise: Vec<Vec<f32>>,
-    offsets: Vec<Vec<Vec<f32>>>,
-    /// Candidate 0 flies the controller unchanged.
-    keep_first: bool,
-    /// How an offset is added (a heading wraps, a turn does not).
-    frame: ActionFrame,
-}
-
-impl Perturb for Sampler {
-    fn perturb(&mut self, i: usize, step: u32, action: &mut [f32]) {
-        let t = step as usize;
-        let mut d = vec![0.0f32; action.len()];
-        if !(self.keep_first && i == 0) && t < self.dist.mean.len() {
-            let c = (1.0 - RHO * RHO).sqrt();
-            for (j, dj) in d.iter_mut().enumerate() {
-                let z = self.rngs[i].normal() as f32;
-                let e = &mut self.noise[i][j];
-                *e = if t == 0 { z } else { RHO * *e + c * z };
-                let spread = SPREAD[i % SPREAD.len()];
-                *dj = self.dist.mean[t][j] + spread * self.dist.std[t][j] * *e;
-            }
-        }
-        add_offset(self.frame, action, &d);
-        self.offsets[i].push(d);
-    }
-}
+use crate::sim::{Env, Mission};
 
 /// Plans `mission` with `controller` under `opts` (see the module docs). `log_std` is
 /// the policy's action noise (per action value; cycled if shorter). The same job the
@@ -295,22 +28,12 @@ pub fn plan_with_search(
     let mut job = SearchJob::new(
         mission.clone(),
         log_std.map(<[f32]>::to_vec),
-        opts.clone(),
+        Actions::Mean(opts.clone()),
         JobExtras::default(),
         cancel.clone(),
     );
     drive(&mut job, controller)?;
     Ok(job.into_result().expect("a driven job is done").0)
-}
-
-/// What a planning job does besides planning and searching.
-#[derive(Clone, Debug, Default)]
-pub struct JobExtras {
-    /// Sample the policy (noise of this standard deviation per action value, this
-    /// seed) instead of taking its mean; no search then.
-    pub sampled: Option<(Vec<f32>, u64)>,
-    /// Estimate the plan's success under this uncertainty at the end.
-    pub uncertainty: Option<Uncertainty>,
 }
 
 /// How a phase's candidates get the actions their offsets are added to.
@@ -364,7 +87,7 @@ struct Ranking {
 }
 
 enum RankEval {
-    Fly(Box<Rollout>, usize),
+    Fly(Box<Recorder>, usize),
     Sample(Box<Lockstep<Unchanged>>, usize),
 }
 
@@ -375,9 +98,9 @@ enum AfterFly {
 }
 
 enum Stage {
-    Det(Rollout),
+    Det(Recorder),
     Iter(Box<Cem>, IterStage),
-    Fly(Rollout, AfterFly),
+    Fly(Recorder, AfterFly),
     RobustOpen(Lockstep<Unchanged>),
     RobustClosed(Lockstep<Unchanged>, Estimate),
     Done,
@@ -405,27 +128,31 @@ impl SearchJob {
     pub fn new(
         mission: Mission,
         log_std: Option<Vec<f32>>,
-        mut opts: SearchOptions,
+        actions: Actions,
         extras: JobExtras,
         cancel: Cancel,
     ) -> SearchJob {
-        let (base, post) = match (&extras.sampled, opts.prior) {
-            (Some((std, seed)), _) => {
-                opts.mode = SearchMode::None;
-                (
-                    Base::Policy,
-                    Post::Noise {
-                        std: std.clone(),
-                        rng: Rng::seed_from_u64(*seed),
-                    },
-                )
-            }
+        let (opts, base, post) = match actions {
+            // A sampled plan is one rollout: nothing to search.
+            Actions::Sampled { std, seed } => (
+                SearchOptions {
+                    mode: SearchMode::None,
+                    ..SearchOptions::default()
+                },
+                Base::Policy,
+                Post::Noise {
+                    std,
+                    rng: Rng::seed_from_u64(seed),
+                },
+            ),
             // Without a prior the policy takes no part at all: the "deterministic
             // rollout" is the zero action's.
-            (None, Prior::None) => (Base::Direct(Box::new(Zero)), Post::None),
-            (None, _) => (Base::Policy, Post::None),
+            Actions::Mean(o) if o.prior == Prior::None => {
+                (o, Base::Direct(Box::new(Zero)), Post::None)
+            }
+            Actions::Mean(o) => (o, Base::Policy, Post::None),
         };
-        let det = Rollout::new(&mission, base, post, cancel.clone());
+        let det = Recorder::new(&mission, base, post, cancel.clone());
         SearchJob {
             mission,
             log_std,
@@ -585,7 +312,7 @@ impl SearchJob {
                     iteration: cem.before + id.iteration,
                     candidate: id.candidate,
                 };
-                let rollout = Rollout::new(
+                let rollout = Recorder::new(
                     &self.mission,
                     cem.kind.base(),
                     Post::Offsets(offsets),
@@ -684,7 +411,7 @@ impl SearchJob {
     fn rank_next(&mut self, cem: Box<Cem>, mut r: Box<Ranking>) -> Stage {
         match r.queue.pop() {
             Some(i) => {
-                let fly = Rollout::new(
+                let fly = Recorder::new(
                     &self.mission,
                     cem.kind.base(),
                     Post::Offsets(r.sampler.offsets[i].clone()),
@@ -859,26 +586,4 @@ impl Stepper for SearchJob {
             _ => policy.act_batch(&self.pending_envs(), obs, out),
         }
     }
-}
-
-/// The open-loop Monte-Carlo samples of `plan` under `u`: its actions flown from the
-/// displaced starts, for the plan's steps.
-fn open_loop_samples(
-    mission: &Mission,
-    plan: &Plan,
-    u: &Uncertainty,
-    cancel: Cancel,
-) -> Lockstep<Unchanged> {
-    Lockstep::new(
-        sample_starts(mission, u),
-        Base::Direct(Box::new(Replay(plan.actions.clone()))),
-        Unchanged,
-        Horizon::Steps(plan.steps - plan.start_step),
-        cancel,
-    )
-}
-
-fn estimate_of(summaries: Vec<Summary>) -> Estimate {
-    let k = summaries.iter().filter(|s| s.succeeded()).count();
-    Estimate::new(k, summaries.len())
 }

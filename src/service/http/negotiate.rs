@@ -5,8 +5,8 @@ use axum::http::{header, HeaderMap};
 use serde::Deserialize;
 use utoipa::ToSchema;
 
-use super::error::ApiError;
 use crate::api::ground::Firmware;
+use crate::service::error::ApiError;
 
 /// Media type of GeoJSON (RFC 7946).
 pub const GEO_JSON: &str = "application/geo+json";

@@ -22,8 +22,7 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::oneshot;
 
-use super::planning::count_outcome;
-use super::state::Stats;
+use super::stats::{count_outcome, Stats};
 use crate::planner::robust::Robustness;
 use crate::planner::search::{SearchJob, Searched};
 use crate::planner::step::{Need, Stepper};

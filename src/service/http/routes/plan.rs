@@ -11,12 +11,12 @@ use crate::api::plan::{ModelRef, PlanRequest, PlanResponse, RobustnessDto};
 use crate::api::PlanGeoJson;
 use crate::planner::search::Searched;
 use crate::render::{picture_title, plan_svg, PlannedBy};
+use crate::service::app::job::PlanJob;
+use crate::service::app::planning::{self, Planned};
+use crate::service::app::state::AppState;
 use crate::service::error::{ApiError, Problem};
-use crate::service::extract::{AppJson, AppQuery};
-use crate::service::job::{Actions, PlanJob};
-use crate::service::negotiate::{picture_form, plan_form, AnswerForm, PlanQuery};
-use crate::service::planning::{self, Planned};
-use crate::service::state::AppState;
+use crate::service::http::extract::{AppJson, AppQuery};
+use crate::service::http::negotiate::{picture_form, plan_form, AnswerForm, PlanQuery};
 
 /// The error answers shared by every route that plans (`/plan`, `/plan/render`), for
 /// the OpenAPI document: one list, so the routes cannot drift apart.
@@ -81,7 +81,7 @@ async fn plan_request(
 ) -> Result<Planned, ApiError> {
     // Served while draining too: readiness tells load balancers to stop sending, and
     // what they still send is answered until the listener closes.
-    let job = PlanJob::new(state, req, form)?;
+    let job = PlanJob::new(&state.registry, &state.limits, req, form.needs_origin())?;
     planning::plan(state, job).await
 }
 
@@ -170,17 +170,17 @@ pub async fn post_plan(
         robustness,
     } = plan_request(&state, &req, form).await?;
     let timing = server_timing(&searched);
-    match (form, job.place.origin) {
+    match (form, job.plan.place.origin) {
         // The geographic answers cost a geodesic solution per point (a GeoJSON answer
         // about 4× its JSON one): built and serialised off the async threads.
         (AnswerForm::GeoJson, Some(origin)) => {
             let body = planning::on_cpu(&state, move || {
                 serde_json::to_vec(&PlanGeoJson::new(
-                    &job.mission,
+                    &job.plan.mission,
                     &searched.plan,
                     origin,
-                    job.place.start,
-                    &job.plan_id,
+                    job.plan.place.start,
+                    &job.plan.plan_id,
                 ))
             })
             .await?
@@ -195,18 +195,24 @@ pub async fn post_plan(
                 .into_response())
         }
         (AnswerForm::Qgc | AnswerForm::Wpl, Some(origin)) => {
-            let i =
-                uav_index(&job.mission, uav.flatten().as_deref()).map_err(ApiError::BadQuery)?;
+            let i = uav_index(&job.plan.mission, uav.flatten().as_deref())
+                .map_err(ApiError::BadQuery)?;
             let firmware = query.firmware.unwrap_or_default();
             let (body, name) = planning::on_cpu(&state, move || {
-                let m = GroundMission::new(&job.mission, &searched.plan, origin, &job.place, i);
+                let m = GroundMission::new(
+                    &job.plan.mission,
+                    &searched.plan,
+                    origin,
+                    &job.plan.place,
+                    i,
+                );
                 if form == AnswerForm::Qgc {
                     serde_json::to_vec_pretty(&m.to_qgc(firmware))
-                        .map(|b| (b, m.file_name(&job.plan_id, "plan")))
+                        .map(|b| (b, m.file_name(&job.plan.plan_id, "plan")))
                 } else {
                     Ok((
                         m.to_wpl().into_bytes(),
-                        m.file_name(&job.plan_id, "waypoints"),
+                        m.file_name(&job.plan.plan_id, "waypoints"),
                     ))
                 }
             })
@@ -228,15 +234,15 @@ pub async fn post_plan(
         }
         _ => {
             let mut answer = PlanResponse::without(
-                job.plan_id.clone(),
-                &job.mission,
+                job.plan.plan_id.clone(),
+                &job.plan.mission,
                 ModelRef::of(&job.policy),
-                job.actions == Actions::Deterministic,
+                job.plan.deterministic(),
                 &searched,
-                &job.place,
-                req.omit.as_deref().unwrap_or_default(),
+                &job.plan.place,
+                &job.plan.omit,
             );
-            if let (Some(r), Some(u)) = (&robustness, &job.uncertainty) {
+            if let (Some(r), Some(u)) = (&robustness, &job.plan.uncertainty) {
                 answer.robustness = Some(RobustnessDto::new(r, u));
             }
             Ok(([timing], Json(answer)).into_response())
@@ -285,13 +291,13 @@ pub async fn post_plan_render(
     let Planned { job, searched, .. } = plan_request(&state, &req, form).await?;
     let plan = searched.plan;
     let title = picture_title(
-        &job.mission.scenario().name,
+        &job.plan.mission.scenario().name,
         &PlannedBy::Model(job.policy.meta().model_name.clone()),
     );
     // Drawing (and above all rasterising: ~20–30 ms for a PNG) is CPU work: off the
     // async threads, and under the same admission and worker limits as a rollout.
     let bytes = planning::on_cpu(&state, move || -> Result<Vec<u8>, String> {
-        let svg = plan_svg(&job.mission, &plan, &title);
+        let svg = plan_svg(&job.plan.mission, &plan, &title);
         #[cfg(feature = "png")]
         if form == AnswerForm::Png {
             return crate::render::svg_to_png(&svg);

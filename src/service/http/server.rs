@@ -36,7 +36,7 @@ use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::{watch, Notify};
 use tower::ServiceExt;
 
-use super::metrics::RateLimited;
+use crate::service::metrics::RateLimited;
 
 /// The connection limits.
 #[derive(Debug, Clone, Copy)]

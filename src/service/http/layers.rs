@@ -8,7 +8,7 @@ use axum::http::{header, HeaderValue};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 
-use super::error::ApiError;
+use crate::service::error::ApiError;
 
 /// The interactive docs' policy: Swagger UI's own scripts and styles (it styles inline),
 /// nothing from elsewhere, never in a frame.

@@ -5,10 +5,6 @@
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
 use utoipa::{Modify, OpenApi};
 
-use super::dto::{Health, ModelInfoDto, ModelList};
-use super::error::Problem;
-use super::negotiate::PlanFormat;
-use super::routes;
 use crate::api::geojson::{Feature, Geometry, PlanGeoJson, Properties};
 use crate::api::ground::Firmware;
 use crate::api::plan::{
@@ -18,6 +14,10 @@ use crate::api::plan::{
 };
 use crate::api::scenario::{FlightLimitsInfo, SamInfo, ScenarioInfo, ScenarioList, UavInfo};
 use crate::fields::FieldError;
+use crate::service::error::Problem;
+use crate::service::http::dto::{Health, ModelInfoDto, ModelList};
+use crate::service::http::negotiate::PlanFormat;
+use crate::service::http::routes;
 
 struct BearerAuth;
 

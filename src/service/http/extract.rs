@@ -4,7 +4,7 @@
 use axum::extract::FromRequest;
 use axum::extract::FromRequestParts;
 
-use super::error::ApiError;
+use crate::service::error::ApiError;
 
 /// `Json` whose rejections are [`ApiError`]s (400 malformed, 415 not JSON, 413 too
 /// large, 422 wrong shape).

@@ -4,8 +4,8 @@ use axum::extract::State;
 use axum::Json;
 
 use crate::api::scenario::{ScenarioInfo, ScenarioList};
+use crate::service::app::state::AppState;
 use crate::service::error::Problem;
-use crate::service::state::AppState;
 
 /// The scenarios served, with their units, ranges and nominal starts (what a front end
 /// needs to set up a situation).

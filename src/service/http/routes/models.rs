@@ -5,9 +5,9 @@ use axum::extract::{Path, State};
 use axum::Json;
 
 use crate::policy::OnnxPolicy;
-use crate::service::dto::{ModelInfoDto, ModelList};
+use crate::service::app::state::AppState;
 use crate::service::error::{ApiError, Problem};
-use crate::service::state::AppState;
+use crate::service::http::dto::{ModelInfoDto, ModelList};
 
 fn model_info(state: &AppState, p: &OnnxPolicy) -> ModelInfoDto {
     let m = p.meta();

@@ -1,0 +1,33 @@
+//! `POST /plan`: the request, its one check, the plan id, the answer, and how a plan
+//! becomes the answer.
+//!
+//! # Layout
+//! Files import down this list, never up; this module only declares and re-exports.
+//! * [`request`] — the request's wire types, as clients write them.
+//! * [`answer`] — the answer's wire types (also `simulate --json`).
+//! * [`project`] — a [`crate::planner::Plan`] projected into the answer, placed on the
+//!   Earth and the clock ([`Placement`]).
+//! * [`id`] — the plan id.
+//! * [`place`] — units in km or degrees placed on the map; a state's times in steps.
+//! * [`check`] — [`PlanRequest::check`], the one entrance: wire form to a
+//!   [`CheckedPlan`] that cannot be invalid.
+
+pub mod answer;
+pub mod check;
+pub mod id;
+pub mod place;
+pub mod project;
+pub mod request;
+
+pub use answer::{
+    CommandDto, DecisionDto, EstimateDto, EventDto, ModelRef, Name, OutcomeDto, PlanResponse,
+    RobustnessDto, RouteDto, SearchDto, TrackDto, TrackPoint, Waypoint, WinnerDto,
+};
+pub use check::{CheckedPlan, Limits, ModelFacts};
+pub use id::plan_id;
+pub use project::Placement;
+pub use request::{
+    AltitudeDto, AnswerPart, GeoOriginDto, MissionStateDto, PlanRequest, PositionGeo, PositionKm,
+    SamStateDto, SearchRequest, SituationDto, UavStateDto, UncertaintyDto, UnitPosition,
+    DEFAULT_ALTITUDE_M, MAX_ALTITUDE_M,
+};
