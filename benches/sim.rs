@@ -206,7 +206,7 @@ fn search(c: &mut Criterion) {
 /// Whole plans through the service's engine: N nominal fighter-jammer plans in flight
 /// at once on one engine thread (batched), against one at a time.
 fn engine(c: &mut Criterion) {
-    use sead_planner::planner::search::{JobExtras, SearchJob, SearchOptions};
+    use sead_planner::planner::search::{Actions, JobExtras, SearchJob, SearchOptions};
     use sead_planner::planner::Cancel;
     use sead_planner::service::compute::engine::{Engine, EngineConfig};
     use sead_planner::sim::{Mission, Situation};
@@ -228,7 +228,7 @@ fn engine(c: &mut Criterion) {
         SearchJob::new(
             mission.clone(),
             policy.meta().log_std.clone(),
-            SearchOptions::default(),
+            Actions::Mean(SearchOptions::default()),
             JobExtras::default(),
             Cancel::new(),
         )

@@ -223,9 +223,10 @@ fn draw_events(s: &mut String, f: &Frame, mission: &Mission, plan: &Plan) -> Vec
     for e in plan.events.iter().filter(|e| e.kind.is_milestone()) {
         let p = event_position(mission, plan, e);
         let label = e.kind.caption(mission.scenario());
+        let kind = e.kind.name();
         let _ = writeln!(
             s,
-            r##"<g class="event" data-kind="{label}"><circle cx="{:.1}" cy="{:.1}" r="7" fill="none" stroke="#111" stroke-width="1.5"/><text x="{:.1}" y="{:.1}" font-size="11">{label}, t = {:.0} s</text></g>"##,
+            r##"<g class="event" data-kind="{kind}"><circle cx="{:.1}" cy="{:.1}" r="7" fill="none" stroke="#111" stroke-width="1.5"/><text x="{:.1}" y="{:.1}" font-size="11">{label}, t = {:.0} s</text></g>"##,
             f.x(p[0]),
             f.y(p[1]),
             f.x(p[0]) + 9.0,

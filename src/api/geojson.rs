@@ -30,9 +30,9 @@ pub type Position = [f64; 2];
     "origin": {"lat_deg": 54.3, "lon_deg": 10.1},
     "features": [
         {"type": "Feature", "geometry": {"type": "LineString", "coordinates": [[10.7219032, 54.6597281], [10.7325797, 54.6663213]]},
-         "properties": {"feature": "track", "uav": 0, "role": "fighter", "times_s": [0.0, 4.0]}},
+         "properties": {"feature": "track", "uav": 0, "role": "fighter", "t_s": [0.0, 4.0]}},
         {"type": "Feature", "geometry": {"type": "Point", "coordinates": [11.3549424, 55.0194563]},
-         "properties": {"feature": "event", "kind": "sam_destroyed", "label": "SAM destroyed", "step": 37, "time_s": 148.0}}
+         "properties": {"feature": "event", "kind": "sam_destroyed", "caption": "SAM destroyed", "label": "SAM 0 destroyed by the fighter", "step": 37, "t_s": 148.0}}
     ]
 }))]
 pub struct PlanGeoJson {
@@ -115,12 +115,12 @@ pub enum Properties {
         uav: usize,
         /// Its role.
         role: String,
-        /// The time of every vertex, s.
-        times_s: Vec<f64>,
+        /// The mission time of every vertex, s.
+        t_s: Vec<f64>,
         /// The time of every vertex on the clock (RFC 3339, UTC), when the request gave
         /// a `start_time`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        times: Option<Vec<String>>,
+        time: Option<Vec<String>>,
         /// When the track starts (RFC 3339), with a `start_time`: for QGIS's temporal
         /// controller ("separate fields for start and end").
         #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -147,12 +147,14 @@ pub enum Properties {
     Event {
         /// The event's kind, as in the JSON answer.
         kind: String,
-        /// A caption for a map label.
+        /// A short caption for a map label, as the JSON answer's `caption`.
+        caption: String,
+        /// A sentence naming the units, as the JSON answer's `label`.
         label: String,
         /// Step.
         step: u32,
-        /// Time, s.
-        time_s: f64,
+        /// Mission time, s.
+        t_s: f64,
         /// The same time on the clock (RFC 3339, UTC), with a `start_time`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         time: Option<String>,
@@ -161,7 +163,8 @@ pub enum Properties {
     Ring {
         /// `sam_range`, `sam_jammed_range`, `attack_range` or `jam_range`.
         ring: String,
-        /// A stable id, e.g. `sam0-range`.
+        /// A stable id, the owner and the ring: `sam0_range`, `sam0_jammed_range`,
+        /// `uav0_attack_range`, `uav1_jam_range`.
         id: String,
         /// Radius, km.
         radius_km: f64,
@@ -213,9 +216,10 @@ impl PlanGeoJson {
                 },
                 Properties::Event {
                     kind: e.kind.name().to_string(),
-                    label: e.kind.caption(mission.scenario()).to_string(),
+                    caption: e.kind.caption(mission.scenario()).to_string(),
+                    label: e.kind.label(mission.scenario()),
                     step: e.step,
-                    time_s: e.time_s,
+                    t_s: e.time_s,
                     time: start.map(|s| s.at(e.time_s)),
                 },
             ));
@@ -255,8 +259,8 @@ fn tracks(
             Properties::Track {
                 uav: i,
                 role: role.clone(),
-                times_s: (0..track.len()).map(|k| plan.time_at(k)).collect(),
-                times: start.map(|s| (0..track.len()).map(|k| s.at(plan.time_at(k))).collect()),
+                t_s: (0..track.len()).map(|k| plan.time_at(k)).collect(),
+                time: start.map(|s| (0..track.len()).map(|k| s.at(plan.time_at(k))).collect()),
                 start_time: start.map(|s| s.at(plan.time_at(0))),
                 end_time: start.map(|s| s.at(plan.time_at(track.len() - 1))),
             },

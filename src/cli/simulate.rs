@@ -316,13 +316,18 @@ fn print_summary(mission: &Mission, plan: &Plan, label: &str) {
     }
     println!(
         "outcome    {} after {} steps ({:.0} s)",
-        serde_json::to_string(&plan.outcome).unwrap_or_default(),
+        plan.outcome.caption(),
         plan.steps,
         plan.mission_time_s
     );
     println!("events");
     for e in &plan.events {
-        let kind = serde_json::to_value(&e.kind).unwrap_or_default();
-        println!("  t = {:>6.0} s  step {:>4}  {}", e.time_s, e.step, kind);
+        println!(
+            "  t = {:>6.0} s  step {:>4}  {} ({})",
+            e.time_s,
+            e.step,
+            e.kind.label(scenario),
+            e.kind.name()
+        );
     }
 }

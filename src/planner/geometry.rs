@@ -90,13 +90,14 @@ pub struct Ring {
 }
 
 impl Ring {
-    /// A stable identifier, e.g. `sam0-range`, `uav1-jam-range`.
+    /// A stable identifier, the owner and the ring in the kind's own spelling:
+    /// `sam0_range`, `sam0_jammed_range`, `uav1_jam_range` (the page builds the same).
     pub fn id(&self) -> String {
         match self.kind {
-            RingKind::SamRange => format!("sam{}-range", self.owner),
-            RingKind::SamJammedRange => format!("sam{}-jammed-range", self.owner),
-            RingKind::AttackRange => format!("uav{}-attack-range", self.owner),
-            RingKind::JamRange => format!("uav{}-jam-range", self.owner),
+            RingKind::SamRange => format!("sam{}_range", self.owner),
+            RingKind::SamJammedRange => format!("sam{}_jammed_range", self.owner),
+            RingKind::AttackRange => format!("uav{}_attack_range", self.owner),
+            RingKind::JamRange => format!("uav{}_jam_range", self.owner),
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Rollouts as state machines. A [`Stepper`] says which observation rows it needs the
 //! policy's actions for ([`Stepper::next_rows`]), then takes them
 //! ([`Stepper::feed`]); between the two it is just data. So whoever holds the policy
-//! decides how to run the inference: [`super::drive`] runs one stepper with a controller (the
+//! decides how to run the inference: [`super::drive()`] runs one stepper with a controller (the
 //! CLI, evaluation, tests), and the service's engine runs many at once, with one
 //! inference per model over the rows of all of them (batching across requests).
 //!
@@ -56,7 +56,7 @@ pub trait Stepper {
 
 /// Where a stepper's actions come from before any change.
 pub enum Base {
-    /// The policy: rows to be answered (by [`super::drive`]'s controller or the engine).
+    /// The policy: rows to be answered (by [`super::drive()`]'s controller or the engine).
     Policy,
     /// A controller of its own that needs no rows.
     Direct(Box<dyn Controller + Send + Sync>),

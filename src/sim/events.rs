@@ -277,6 +277,26 @@ impl EventKind {
         }
     }
 
+    /// A sentence for lists and logs, naming the units: `jamming on (SAM 0)`,
+    /// `SAM 0 fires at fighter`, `fighter lost to SAM 0`, `SAM 0 destroyed by the
+    /// fighter`, … The answer carries it (`label`), so front ends need not retype it.
+    pub fn label(&self, scenario: &Scenario) -> String {
+        let role = |uav: usize| scenario.uavs[uav].role.as_str();
+        match *self {
+            EventKind::JammingOn { sam } => format!("jamming on (SAM {sam})"),
+            EventKind::JammingOff { sam } => format!("jamming off (SAM {sam})"),
+            EventKind::SamEngaged { sam, uav } => format!("SAM {sam} fires at {}", role(uav)),
+            EventKind::UavDestroyed { uav, by_sam } => {
+                format!("{} lost to SAM {by_sam}", role(uav))
+            }
+            EventKind::SamReady { sam } => format!("SAM {sam} ready to fire again"),
+            EventKind::SamDestroyed { sam, by_uav } => {
+                format!("SAM {sam} destroyed by the {}", role(by_uav))
+            }
+            EventKind::LeftMap { uav } => format!("{} left the map", role(uav)),
+        }
+    }
+
     /// Whether pictures and GeoJSON mark the event on the map: jamming starting, a unit
     /// lost, a SAM destroyed, a unit leaving the map (the milestones of the paper's
     /// figures); reloads and engagements are listed but not marked.

@@ -190,7 +190,7 @@ impl Underway {
         }
         if self.step >= scenario.max_steps {
             out.push(
-                "elapsed_s",
+                "t_s",
                 format!(
                     "step {} is at or past the step cap of {}: the mission is over",
                     self.step, scenario.max_steps

@@ -70,7 +70,7 @@ fn label_rollout(
             .flat_map(|e| scripted_action(e.scenario(), e.state()))
             .collect();
         let flown = if learner {
-            forward(&st.net, obs).mu
+            forward(st.net, obs).mu
         } else {
             labels.clone()
         };
@@ -141,7 +141,7 @@ fn fit(st: &mut Learner<'_>, data: &Dataset, epochs: usize, adam: &mut Adam, sta
                 .iter()
                 .flat_map(|&i| data.obs[i * d..(i + 1) * d].iter().copied())
                 .collect();
-            let tape = forward(&st.net, &mb_obs);
+            let tape = forward(st.net, &mb_obs);
             let mut dmu = vec![0.0f32; m * a_dim];
             let mut dv = vec![0.0f32; m];
             for (b, &i) in chunk.iter().enumerate() {
@@ -158,7 +158,7 @@ fn fit(st: &mut Learner<'_>, data: &Dataset, epochs: usize, adam: &mut Adam, sta
                 dv[b] = (cfg.vf_coef as f32) * 2.0 * err / m as f32;
             }
             supervised_step(
-                &mut st.net,
+                st.net,
                 adam,
                 &tape,
                 &dmu,

@@ -255,7 +255,7 @@ pub fn fit(st: &mut Learner<'_>, exit: &mut Option<ExitState>) -> Option<f64> {
             .iter()
             .flat_map(|&i| ex.obs[i * d..(i + 1) * d].iter().copied())
             .collect();
-        let tape = forward(&st.net, &mb);
+        let tape = forward(st.net, &mb);
         let mut dmu = vec![0.0f32; m * a_dim];
         let mut loss = 0.0;
         for (b, &i) in rows.iter().enumerate() {
@@ -269,7 +269,7 @@ pub fn fit(st: &mut Learner<'_>, exit: &mut Option<ExitState>) -> Option<f64> {
             );
         }
         supervised_step(
-            &mut st.net,
+            st.net,
             &mut ex.adam,
             &tape,
             &dmu,

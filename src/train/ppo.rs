@@ -78,11 +78,11 @@ pub fn minibatch_epochs(
                 targets: &t,
             };
             let mut grads = st.net.zeros_like();
-            let s = loss_and_grad(&st.net, &mb, surrogate, coefs, &mut grads);
+            let s = loss_and_grad(st.net, &mb, surrogate, coefs, &mut grads);
             clip_grad_norm(&mut grads, st.cfg.max_grad_norm);
             st.adam
                 .step(st.net.param_slices_mut(), grads.param_slices(), lr);
-            clamp_log_std(&mut st.net, st.cfg.log_std_max);
+            clamp_log_std(st.net, st.cfg.log_std_max);
             total.policy_loss += s.policy_loss;
             total.value_loss += s.value_loss;
             total.entropy += s.entropy;

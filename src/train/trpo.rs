@@ -130,7 +130,7 @@ fn policy_step(st: &mut Learner<'_>, r: &Transitions, adv: &[f32]) -> LossStats 
     if cfg.tricks.adv_norm {
         normalise_advantages(&mut a);
     }
-    let tape = forward(&st.net, &r.obs);
+    let tape = forward(st.net, &r.obs);
     let n = tape.n;
     let mu_old = tape.mu.clone();
     let ls_old = st.net.log_std.clone();
@@ -167,7 +167,7 @@ fn policy_step(st: &mut Learner<'_>, r: &Transitions, adv: &[f32]) -> LossStats 
         targets: &zero_targets,
     };
     let mut stats = loss_and_grad(
-        &st.net,
+        st.net,
         &mb,
         Surrogate::Vanilla,
         &Coefs { vf: 0.0, ent },
@@ -185,8 +185,8 @@ fn policy_step(st: &mut Learner<'_>, r: &Transitions, adv: &[f32]) -> LossStats 
     let x = conjugate_gradient(fvp, &g, cfg.trpo.cg_iters);
     let xfx = dotf(&x, &fvp(&x)).max(1e-12);
     let scale = (2.0 * cfg.trpo.max_kl / xfx).sqrt();
-    let theta_old = policy_vector(&st.net);
-    let l_old = surrogate(&st.net, &mu_old);
+    let theta_old = policy_vector(st.net);
+    let l_old = surrogate(st.net, &mu_old);
     let mut accepted = false;
     let mut kl_final = 0.0;
     for k in 0..cfg.trpo.backtracks {
@@ -210,7 +210,7 @@ fn policy_step(st: &mut Learner<'_>, r: &Transitions, adv: &[f32]) -> LossStats 
     if !accepted {
         tracing::debug!("trpo: line search found no acceptable step");
     }
-    clamp_log_std(&mut st.net, st.cfg.log_std_max);
+    clamp_log_std(st.net, st.cfg.log_std_max);
     stats.approx_kl = kl_final;
     stats
 }
@@ -249,7 +249,7 @@ fn fit_critic(st: &mut Learner<'_>, r: &Transitions, targets: &[f32], lr: f64) -
             };
             let mut g = st.net.zeros_like();
             let s = loss_and_grad(
-                &st.net,
+                st.net,
                 &mb,
                 Surrogate::Vanilla,
                 &Coefs {

@@ -74,7 +74,7 @@ try {
   await step("dragging the jammer moves it and its jam ring follows", async () => {
     const before = [await inputValue("uavs", 1, 0), await inputValue("uavs", 1, 1)];
     assert.deepEqual(before, [30, 30]);
-    const ringBefore = await ringCentre("uav1-jam-range");
+    const ringBefore = await ringCentre("uav1_jam_range");
     const [x, y] = await unitCentre('.unit[data-uav="1"] circle');
     await page.mouse.move(x, y);
     await page.mouse.down();
@@ -83,7 +83,7 @@ try {
     await page.mouse.up();
     const after = [await inputValue("uavs", 1, 0), await inputValue("uavs", 1, 1)];
     assert.ok(after[0] < before[0] - 2 && after[1] < before[1] - 2, `jammer at ${after}`);
-    const ringAfter = await ringCentre("uav1-jam-range");
+    const ringAfter = await ringCentre("uav1_jam_range");
     assert.ok(ringAfter[0] < ringBefore[0] - 20 && ringAfter[1] > ringBefore[1] + 15, `ring at ${ringAfter}`);
   });
 
@@ -196,7 +196,7 @@ try {
     const marker = () => page.$eval('.marker[data-uav="0"]', (m) => [m.dataset.xKm, m.dataset.yKm].map(Number));
     const at12 = await marker();
     await page.click("#pause-edit");
-    assert.equal(await page.$eval("#replan-info", (e) => e.dataset.elapsedS), "48");
+    assert.equal(await page.$eval("#replan-info", (e) => e.dataset.tS), "48");
     assert.match(await page.textContent("#plan"), /Re-plan from t = 48 s/);
     // The fighter's start handle is now where the plan had it at t = 48 s.
     const x0 = await inputValue("uavs", 0, 0);
@@ -209,10 +209,10 @@ try {
     const [req] = await Promise.all([page.waitForRequest((r) => r.url().endsWith("/plan") && r.method() === "POST"), page.click("#plan")]);
     const body = JSON.parse(req.postData());
     assert.equal(body.situation, undefined);
-    assert.equal(body.state.elapsed_s, 48);
+    assert.equal(body.state.t_s, 48);
     assert.ok(Math.abs(body.state.sams[0].position.x_km - (samX - 15)) < 1e-9, JSON.stringify(body.state.sams[0]));
     assert.ok(Number.isFinite(body.state.uavs[0].heading_math_rad) && body.state.uavs[0].speed_mps >= 80, JSON.stringify(body.state.uavs[0]));
-    await page.waitForSelector('#outcome[data-start-s="48"]', { timeout: 15000 });
+    await page.waitForSelector('#outcome[data-start-t-s="48"]', { timeout: 15000 });
     assert.equal(await page.$eval("#outcome", (e) => e.dataset.status), "success", await page.textContent("#outcome"));
     assert.match(await page.textContent("#outcome"), /re-planned from t = 48 s/);
     assert.equal(await slider.getAttribute("min"), "12");

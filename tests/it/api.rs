@@ -362,8 +362,8 @@ async fn models_health_metrics_and_docs() {
     // JSON answer.
     assert!(
         text.lines().any(|l| l.starts_with("sead_plans_total")
-            && l.contains(r#"status="success""#)
-            && l.contains(r#"reason="none""#)),
+            && l.contains(r#"outcome="success""#)
+            && l.contains(r#"reason="""#)),
         "{text}"
     );
     assert!(text.contains("sead_http_request_duration_seconds"));
@@ -778,4 +778,44 @@ async fn simulate_json_is_the_plan_answer() {
         let served: Value = app.post_plan(&body).await.json().await.unwrap();
         assert_eq!(cli, served, "{scenario}");
     }
+}
+
+#[tokio::test]
+async fn every_schema_example_uses_the_schema_s_own_fields() {
+    // An example that names a field the schema does not have (or lacks one it requires)
+    // is stale: a renamed field left behind in the documentation.
+    let spec: serde_json::Value =
+        serde_json::from_str(&sead_planner::service::http::openapi::openapi_json()).unwrap();
+    let schemas = spec["components"]["schemas"].as_object().unwrap();
+    let mut checked = 0;
+    for (name, schema) in schemas {
+        let (Some(example), Some(props)) = (
+            schema["example"].as_object(),
+            schema["properties"].as_object(),
+        ) else {
+            continue;
+        };
+        for key in example.keys() {
+            assert!(
+                props.contains_key(key),
+                "{name}'s example has `{key}`, which {name} has not"
+            );
+        }
+        for req in schema["required"].as_array().into_iter().flatten() {
+            let req = req.as_str().unwrap();
+            assert!(
+                example.contains_key(req),
+                "{name}'s example lacks the required `{req}`"
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 5, "only {checked} examples checked");
+    // The plan's example is an answer this build can read.
+    let example = schemas["PlanResponse"]["example"].clone();
+    let plan: sead_planner::api::PlanResponse = serde_json::from_value(example).unwrap();
+    assert_eq!(
+        plan.schema_version,
+        sead_planner::api::plan::PLAN_SCHEMA_VERSION
+    );
 }

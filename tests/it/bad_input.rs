@@ -196,7 +196,7 @@ fn cases() -> Vec<Case> {
         c.push(json_case(name, body, 422, "invalid-request"));
     }
     // Neither a start nor a mission under way, or both: the request's check names it.
-    let state = json!({"elapsed_s": 8.0,
+    let state = json!({"t_s": 8.0,
         "uavs": [{"position": {"x_km": 40.0, "y_km": 40.0}}, {"position": {"x_km": 30.0, "y_km": 30.0}}],
         "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]});
     let with_state = |f: &dyn Fn(&mut Value)| {
@@ -227,30 +227,30 @@ fn cases() -> Vec<Case> {
             "invalid-request",
         ),
         (
-            "state without elapsed_s",
+            "state without t_s",
             with_state(&|v| {
-                v["state"].as_object_mut().unwrap().remove("elapsed_s");
+                v["state"].as_object_mut().unwrap().remove("t_s");
             }),
             "invalid-request",
         ),
         (
-            "state elapsed_s negative",
-            with_state(&|v| v["state"]["elapsed_s"] = json!(-4.0)),
+            "state t_s negative",
+            with_state(&|v| v["state"]["t_s"] = json!(-4.0)),
             "invalid-situation",
         ),
         (
-            "state elapsed_s off the step grid",
-            with_state(&|v| v["state"]["elapsed_s"] = json!(5.0)),
+            "state t_s off the step grid",
+            with_state(&|v| v["state"]["t_s"] = json!(5.0)),
             "invalid-situation",
         ),
         (
-            "state elapsed_s huge",
-            with_state(&|v| v["state"]["elapsed_s"] = json!(1e300)),
+            "state t_s huge",
+            with_state(&|v| v["state"]["t_s"] = json!(1e300)),
             "invalid-situation",
         ),
         (
             "state at the step cap",
-            with_state(&|v| v["state"]["elapsed_s"] = json!(4000.0)),
+            with_state(&|v| v["state"]["t_s"] = json!(4000.0)),
             "invalid-situation",
         ),
         (

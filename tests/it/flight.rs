@@ -385,7 +385,7 @@ fn state_from_answer(answer: &Value, sams: &Value, k: u32, reengage_s: f64) -> V
             json!({"position": p, "alive": happened("sam_destroyed", "sam", j).is_none(), "cooldown_s": cooldown})
         })
         .collect();
-    json!({"elapsed_s": k as f64 * dt, "uavs": uavs, "sams": sams})
+    json!({"t_s": k as f64 * dt, "uavs": uavs, "sams": sams})
 }
 
 #[tokio::test]
@@ -404,7 +404,7 @@ async fn the_service_re_plans_from_a_state_read_off_its_own_answer() {
         body["search"] = json!({"mode": "none"});
         let full: Value = app.post_plan(&body).await.json().await.unwrap();
         assert_eq!(full["outcome"]["status"], "success", "{name}: {full}");
-        assert_eq!(full["start_s"], 0.0);
+        assert_eq!(full["start_t_s"], 0.0);
         let steps = full["steps"].as_u64().unwrap() as u32;
         for k in [1, 9, steps / 2, steps - 1] {
             let sams = &body["situation"]["sams"];
@@ -416,7 +416,7 @@ async fn the_service_re_plans_from_a_state_read_off_its_own_answer() {
             let tail: Value = r.json().await.unwrap();
             let ks = k as usize;
             assert_eq!(
-                tail["start_s"],
+                tail["start_t_s"],
                 json!(k as f64 * full["dt_s"].as_f64().unwrap())
             );
             for f in ["outcome", "steps", "mission_time_s"] {
@@ -463,11 +463,11 @@ async fn an_impossible_state_is_a_422_that_names_each_field() {
     let cases = [
         // (state, the fields named)
         (
-            json!({"elapsed_s": 10.0, "uavs": [live(40.0, 40.0), live(30.0, 30.0)], "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}, "cooldown_s": 60.0}]}),
-            vec!["state.elapsed_s", "state.sams[0].cooldown_s"],
+            json!({"t_s": 10.0, "uavs": [live(40.0, 40.0), live(30.0, 30.0)], "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}, "cooldown_s": 60.0}]}),
+            vec!["state.t_s", "state.sams[0].cooldown_s"],
         ),
         (
-            json!({"elapsed_s": 40.0, "uavs": [
+            json!({"t_s": 40.0, "uavs": [
                 {"position": {"x_km": 40.0, "y_km": 40.0}, "heading_compass_deg": 45.0, "heading_math_rad": 0.5, "speed_mps": 20.0},
                 {"position": {"x_km": 30.0, "y_km": 30.0}, "alive": false}],
               "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]}),
@@ -477,7 +477,7 @@ async fn an_impossible_state_is_a_422_that_names_each_field() {
             ],
         ),
         (
-            json!({"elapsed_s": 40.0, "uavs": [live(70.0, 75.0), {"position": {"x_km": 130.0, "y_km": 30.0}}],
+            json!({"t_s": 40.0, "uavs": [live(70.0, 75.0), {"position": {"x_km": 130.0, "y_km": 30.0}}],
               "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]}),
             vec![
                 "state.uavs[0]",
@@ -486,7 +486,7 @@ async fn an_impossible_state_is_a_422_that_names_each_field() {
             ],
         ),
         (
-            json!({"elapsed_s": 40.0, "uavs": [live(40.0, 40.0), live(30.0, 30.0)],
+            json!({"t_s": 40.0, "uavs": [live(40.0, 40.0), live(30.0, 30.0)],
               "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}, "alive": false}]}),
             vec!["state.sams"],
         ),
@@ -509,7 +509,7 @@ async fn an_impossible_state_is_a_422_that_names_each_field() {
     }
     // The decoy lost, the fighter too: "the fighter is lost".
     let r = app
-        .post_plan(&json!({"scenario": "fighter-decoy", "state": {"elapsed_s": 4.0,
+        .post_plan(&json!({"scenario": "fighter-decoy", "state": {"t_s": 4.0,
             "uavs": [{"position": {"x_km": 40.0, "y_km": 40.0}, "alive": false}, {"position": {"x_km": 30.0, "y_km": 30.0}}],
             "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]}}))
         .await;
@@ -521,7 +521,7 @@ async fn an_impossible_state_is_a_422_that_names_each_field() {
     );
     // Both a situation and a state, or neither.
     let mut both = crate::api::nominal("fighter-decoy");
-    both["state"] = json!({"elapsed_s": 0.0, "uavs": [], "sams": []});
+    both["state"] = json!({"t_s": 0.0, "uavs": [], "sams": []});
     let r = app.post_plan(&both).await;
     assert_eq!(r.status(), 422);
     assert!(r.text().await.unwrap().contains("not both"));
@@ -529,7 +529,7 @@ async fn an_impossible_state_is_a_422_that_names_each_field() {
     assert_eq!(r.status(), 422);
     // An unknown field of a unit's state is named by the parser.
     let r = app
-        .post_plan(&json!({"scenario": "fighter-decoy", "state": {"elapsed_s": 4.0,
+        .post_plan(&json!({"scenario": "fighter-decoy", "state": {"t_s": 4.0,
             "uavs": [{"position": {"x_km": 40.0, "y_km": 40.0}, "fuel_kg": 3}, {"position": {"x_km": 30.0, "y_km": 30.0}}],
             "sams": [{"position": {"x_km": 80.0, "y_km": 80.0}}]}}))
         .await;

@@ -245,13 +245,13 @@ async fn start_times_make_every_time_absolute() {
     body["start_time"] = json!("2026-12-14T10:30:00+01:00");
     let v: Value = app.post_plan(&body).await.json().await.unwrap();
     assert_eq!(v["start_time"], "2026-12-14T09:30:00Z");
-    assert_eq!(v["decisions"][1]["start_time"], "2026-12-14T09:30:04Z");
+    assert_eq!(v["decisions"][1]["time"], "2026-12-14T09:30:04Z");
     assert_eq!(
         v["trajectory"][0]["points"][2]["time"],
         "2026-12-14T09:30:08Z"
     );
     let last = v["events"].as_array().unwrap().last().unwrap().clone();
-    let t = last["time_s"].as_f64().unwrap() as i64;
+    let t = last["t_s"].as_f64().unwrap() as i64;
     assert_eq!(
         last["time"],
         format!("2026-12-14T09:{:02}:{:02}Z", 30 + t / 60, t % 60)
@@ -268,7 +268,7 @@ async fn start_times_make_every_time_absolute() {
         .find(|f| f["properties"]["feature"] == "track")
         .unwrap();
     assert_eq!(track["properties"]["start_time"], "2026-12-14T09:30:00Z");
-    let times = track["properties"]["times"].as_array().unwrap();
+    let times = track["properties"]["time"].as_array().unwrap();
     assert_eq!(
         times.len(),
         track["geometry"]["coordinates"].as_array().unwrap().len()

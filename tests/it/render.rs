@@ -58,13 +58,13 @@ fn nominal_pictures_have_a_track_per_unit_and_a_ring_per_range() {
         (
             "fighter-jammer",
             vec![
-                "sam0-range",
-                "sam0-jammed-range",
-                "uav0-attack-range",
-                "uav1-jam-range",
+                "sam0_range",
+                "sam0_jammed_range",
+                "uav0_attack_range",
+                "uav1_jam_range",
             ],
         ),
-        ("fighter-decoy", vec!["sam0-range", "uav0-attack-range"]),
+        ("fighter-decoy", vec!["sam0_range", "uav0_attack_range"]),
     ] {
         let (mission, p) = shipped_nominal(scenario);
         let svg = plan_svg(&mission, &p, scenario);
@@ -78,7 +78,7 @@ fn nominal_pictures_have_a_track_per_unit_and_a_ring_per_range() {
         assert_eq!(attrs(&svg, "ring", "data-ring"), rings, "{scenario}");
         // The SAM is destroyed: it turns black and the event is marked with its time.
         assert_eq!(attrs(&svg, "sam", "data-destroyed"), vec!["true"]);
-        assert!(attrs(&svg, "event", "data-kind").contains(&"SAM destroyed".to_string()));
+        assert!(attrs(&svg, "event", "data-kind").contains(&"sam_destroyed".to_string()));
         assert!(svg.contains(&format!("success after {:.0} s", p.mission_time_s)));
         // Every track vertex is a plan position.
         let points: usize = svg
@@ -153,7 +153,7 @@ fn a_lost_fighter_is_marked_and_the_outcome_says_so() {
     let p = plan(&sc, &situation, &Straight).unwrap();
     let svg = plan_svg(&Mission::new(sc.clone(), situation).unwrap(), &p, "lost");
     parse(&svg);
-    assert!(attrs(&svg, "event", "data-kind").contains(&"fighter lost".to_string()));
+    assert!(attrs(&svg, "event", "data-kind").contains(&"uav_destroyed".to_string()));
     assert!(svg.contains("failure: shot down"));
     assert_eq!(attrs(&svg, "sam", "data-destroyed"), vec!["false"]);
     // The scripted tactic from the same start succeeds (a sanity check of the setup).
@@ -240,7 +240,7 @@ fn geojson_follows_rfc_7946_for_both_scenarios() {
                 p.tracks[uav].len()
             );
             assert_eq!(
-                t["properties"]["times_s"].as_array().unwrap().len(),
+                t["properties"]["t_s"].as_array().unwrap().len(),
                 p.tracks[uav].len()
             );
         }
@@ -248,7 +248,7 @@ fn geojson_follows_rfc_7946_for_both_scenarios() {
             .into_iter()
             .find(|e| e["properties"]["kind"] == "sam_destroyed")
             .expect("SAM destroyed event");
-        assert_eq!(destroyed["properties"]["time_s"], p.mission_time_s);
+        assert_eq!(destroyed["properties"]["t_s"], p.mission_time_s);
         // The SAM point is where the situation put it: 80 km east and north of the origin.
         let sam = of("sam")[0]["geometry"]["coordinates"].clone();
         assert_eq!(

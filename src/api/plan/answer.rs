@@ -11,6 +11,12 @@ use crate::planner::search::{SearchMode, SearchReport};
 use crate::policy::OnnxPolicy;
 use crate::sim::Outcome;
 
+/// The version of the answer's schema. 2: every point in mission time is `t_s`
+/// (`decisions[].t_s`, `events[].t_s`, `start_t_s`; the request's `state.t_s`), a
+/// decision's clock time is `time`, events carry `caption`, `label` and `milestone`,
+/// outcomes a `caption`.
+pub const PLAN_SCHEMA_VERSION: u32 = 2;
+
 /// A name from the vocabulary (a role, an outcome status, an event kind): borrowed
 /// from its one definition when the server writes it, owned when a client's answer is
 /// read back.
@@ -55,6 +61,9 @@ pub struct OutcomeDto {
     pub uav: Option<usize>,
     /// For `shot_down`: the SAM that fired.
     pub by_sam: Option<usize>,
+    /// A human phrase for it: `success`, `failure: shot down`, `truncated at the step
+    /// cap` (what pictures print).
+    pub caption: String,
 }
 
 impl From<&Outcome> for OutcomeDto {
@@ -65,6 +74,7 @@ impl From<&Outcome> for OutcomeDto {
             reason: failure.map(|f| Name::Borrowed(f.reason().as_str())),
             uav: failure.map(|f| f.uav()),
             by_sam: failure.and_then(|f| f.by_sam()),
+            caption: o.caption(),
         }
     }
 }
@@ -92,17 +102,16 @@ pub struct CommandDto {
     pub lon_deg: Option<f64>,
 }
 
-/// The commands of one decision step, held for `dt_s` seconds from `t_start_s`.
+/// The commands of one decision step, held for `dt_s` seconds from `t_s`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct DecisionDto {
     /// Step, from 1.
     pub step: u32,
-    /// Start of the step, s.
-    pub t_start_s: f64,
-    /// Start of the step on the clock (RFC 3339, UTC), when the request gave a
-    /// `start_time`.
+    /// Mission time at the start of the step, s.
+    pub t_s: f64,
+    /// The same time on the clock (RFC 3339, UTC), when the request gave a `start_time`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start_time: Option<String>,
+    pub time: Option<String>,
     /// Commands of the UAVs alive at the start of the step.
     pub commands: Vec<CommandDto>,
 }
@@ -186,11 +195,19 @@ pub struct EventDto {
     /// Step during which it happened (0 = at the start).
     pub step: u32,
     /// Mission time at the end of that step, s.
-    pub time_s: f64,
+    pub t_s: f64,
     /// `jamming_on`, `jamming_off`, `sam_engaged`, `uav_destroyed`, `sam_ready`,
     /// `sam_destroyed`, `left_map`.
     #[schema(value_type = String)]
     pub kind: Name,
+    /// A short caption, as pictures and GeoJSON print it: `jamming on`, `decoy lost`,
+    /// `SAM destroyed`, …
+    pub caption: String,
+    /// A sentence naming the units: `SAM 0 destroyed by the fighter`, …
+    pub label: String,
+    /// Whether pictures and GeoJSON mark it on the map (jamming on, a unit lost, a SAM
+    /// destroyed, leaving the map); the others are listed only.
+    pub milestone: bool,
     /// The SAM concerned, if any (for `uav_destroyed`, the SAM that fired).
     pub sam: Option<usize>,
     /// The UAV concerned, if any (for `sam_destroyed`, the fighter that fired).
@@ -214,27 +231,34 @@ pub struct EventDto {
 /// A planned mission.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({
-    "plan_id": "192f078b982601dba03d0a73c5ff6e6c",
+    "schema_version": 2,
+    "plan_id": "8005a09f9d01e7076abc36e0088c616a",
     "scenario": "fighter-jammer",
     "model": {"name": "fighter-jammer", "version": "1", "algorithm": "ppo+bc",
               "sha256": "09f0a87722d88b37fa3988103b3612fed627c6a5f69e85462fd4dddf4f94e934"},
     "deterministic": true,
-    "outcome": {"status": "success", "reason": null, "uav": null, "by_sam": null},
-    "steps": 37, "dt_s": 4.0, "mission_time_s": 148.0,
-    "decisions": [{"step": 1, "t_start_s": 0.0, "commands": [
+    "outcome": {"status": "success", "reason": null, "uav": null, "by_sam": null, "caption": "success"},
+    "steps": 37, "dt_s": 4.0, "mission_time_s": 148.0, "start_t_s": 0.0,
+    "decisions": [{"step": 1, "t_s": 0.0, "commands": [
         {"uav": 0, "role": "fighter", "heading_compass_deg": 42.851, "heading_math_rad": 0.8229, "speed_mps": 250.0},
         {"uav": 1, "role": "jammer", "heading_compass_deg": 38.297, "heading_math_rad": 0.9024, "speed_mps": 250.0}]}],
     "trajectory": [{"uav": 0, "role": "fighter", "points": [{"t_s": 0.0, "x_km": 40.0, "y_km": 40.0}, {"t_s": 4.0, "x_km": 40.680, "y_km": 40.733}]}],
-    "events": [{"step": 21, "time_s": 84.0, "kind": "jamming_on", "sam": 0, "uav": null, "x_km": 43.471, "y_km": 46.105},
-               {"step": 37, "time_s": 148.0, "kind": "sam_destroyed", "sam": 0, "uav": 0, "x_km": 80.0, "y_km": 80.0}],
+    "events": [{"step": 21, "t_s": 84.0, "kind": "jamming_on", "caption": "jamming on", "label": "jamming on (SAM 0)",
+                "milestone": true, "sam": 0, "uav": null, "x_km": 43.471, "y_km": 46.105},
+               {"step": 37, "t_s": 148.0, "kind": "sam_destroyed", "caption": "SAM destroyed", "label": "SAM 0 destroyed by the fighter",
+                "milestone": true, "sam": 0, "uav": 0, "x_km": 80.0, "y_km": 80.0}],
     "search": {"mode": "auto", "searched": false, "candidates": 0, "iterations": 0, "succeeded": 0, "winner": null,
-               "deterministic_outcome": {"status": "success", "reason": null, "uav": null, "by_sam": null},
+               "deterministic_outcome": {"status": "success", "reason": null, "uav": null, "by_sam": null, "caption": "success"},
                "deterministic_steps": 37, "cut_short": false, "compute_ms": 0.0},
-    "waypoints": [{"uav": 0, "role": "fighter", "waypoints": [
-        {"t_s": 0.0, "x_km": 40.0, "y_km": 40.0, "speed_mps": 0.0},
+    "waypoints": [{"uav": 0, "role": "fighter", "altitude_m": 1000.0, "acceptance_radius_m": 100.0, "fidelity_m": 200.0,
+                   "waypoints": [
+        {"t_s": 0.0, "x_km": 40.0, "y_km": 40.0, "speed_mps": 250.0},
         {"t_s": 36.0, "x_km": 46.149, "y_km": 46.572, "speed_mps": 249.96}]}]
 }))]
 pub struct PlanResponse {
+    /// The version of this answer's schema ([`PLAN_SCHEMA_VERSION`]): a client reads
+    /// the versions it knows and refuses others.
+    pub schema_version: u32,
     /// Identifier of this plan: a hash of the request and the model, so the same input
     /// gives the same id.
     pub plan_id: String,
@@ -252,10 +276,9 @@ pub struct PlanResponse {
     pub dt_s: f64,
     /// Mission time at the end, s (from t = 0, also for a re-plan).
     pub mission_time_s: f64,
-    /// Mission time this plan starts at, s: 0, or a re-plan's `state.elapsed_s` (its
+    /// Mission time this plan starts at, s: 0, or a re-plan's `state.t_s` (its
     /// decisions, trajectory and events go on from there).
-    #[serde(default)]
-    pub start_s: f64,
+    pub start_t_s: f64,
     /// The origin that places the map on the Earth: the request's, or the default
     /// chosen for units given in degrees. Absent without either.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -22,6 +22,7 @@ pub mod request;
 pub use answer::{
     CommandDto, DecisionDto, EstimateDto, EventDto, ModelRef, Name, OutcomeDto, PlanResponse,
     RobustnessDto, RouteDto, SearchDto, TrackDto, TrackPoint, Waypoint, WinnerDto,
+    PLAN_SCHEMA_VERSION,
 };
 pub use check::{CheckedPlan, Limits, ModelFacts};
 pub use id::plan_id;

@@ -71,8 +71,8 @@ impl MissionStateDto {
             })
             .ok();
         let dt = scenario.dt_s;
-        let step = whole_steps(self.elapsed_s, dt)
-            .map_err(|m| errors.push("elapsed_s", m))
+        let step = whole_steps(self.t_s, dt)
+            .map_err(|m| errors.push("t_s", m))
             .unwrap_or(0);
         let limited = scenario.flight.is_some();
         let uavs: Vec<UavNow> = (self.uavs.iter().enumerate())
@@ -141,13 +141,13 @@ impl MissionStateDto {
         if !errors.is_empty() {
             // Every bad field at once: the state's own checks too (those of the time
             // aside, if the time itself is bad).
-            let bad_time = errors.iter().any(|e| e.field == "elapsed_s");
+            let bad_time = errors.iter().any(|e| e.field == "t_s");
             if bad_time {
                 now.step = 1;
             }
             let more = now.problems(scenario).into_iter().filter(|e| {
                 let known = errors.iter().any(|f| f.field == e.field);
-                let time = bad_time && e.field == "elapsed_s";
+                let time = bad_time && e.field == "t_s";
                 !known && !time
             });
             errors.extend(FieldErrors::from_iter(more.collect::<Vec<_>>()));

@@ -3,7 +3,7 @@
 
 use super::answer::{
     CommandDto, DecisionDto, EventDto, ModelRef, Name, PlanResponse, RouteDto, TrackDto,
-    TrackPoint, Waypoint,
+    TrackPoint, Waypoint, PLAN_SCHEMA_VERSION,
 };
 use super::request::{AnswerPart, DEFAULT_ALTITUDE_M};
 use crate::geo::{GeoOrigin, StartTime};
@@ -78,6 +78,7 @@ impl PlanResponse {
         let plan = &searched.plan;
         let roles = Roles(mission);
         PlanResponse {
+            schema_version: PLAN_SCHEMA_VERSION,
             plan_id,
             scenario: mission.scenario().name.clone(),
             model,
@@ -86,7 +87,7 @@ impl PlanResponse {
             steps: plan.steps,
             dt_s: plan.dt_s,
             mission_time_s: plan.mission_time_s,
-            start_s: plan.time_at(0),
+            start_t_s: plan.time_at(0),
             origin: place.origin.map(Into::into),
             start_time: place.time(0.0),
             decisions: keep(AnswerPart::Decisions).then(|| decisions(plan, &roles, place)),
@@ -114,8 +115,8 @@ fn decisions(plan: &Plan, roles: &Roles, place: &Placement) -> Vec<DecisionDto> 
         .enumerate()
         .map(|(k, d)| DecisionDto {
             step: d.step,
-            t_start_s: d.t_start_s,
-            start_time: place.time(d.t_start_s),
+            t_s: d.t_start_s,
+            time: place.time(d.t_start_s),
             commands: d
                 .commands
                 .iter()
@@ -173,8 +174,11 @@ fn events(mission: &Mission, plan: &Plan, place: &Placement) -> Vec<EventDto> {
             let (lat_deg, lon_deg) = place.lat_lon(p);
             EventDto {
                 step: e.step,
-                time_s: e.time_s,
+                t_s: e.time_s,
                 kind: Name::Borrowed(e.kind.name()),
+                caption: e.kind.caption(mission.scenario()).to_string(),
+                label: e.kind.label(mission.scenario()),
+                milestone: e.kind.is_milestone(),
                 sam: e.kind.sam(),
                 uav: e.kind.uav(),
                 x_km: p[0],

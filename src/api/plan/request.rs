@@ -89,7 +89,7 @@ impl From<[f64; 2]> for UnitPosition {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({
-    "elapsed_s": 80.0,
+    "t_s": 80.0,
     "uavs": [
         {"position": {"x_km": 52.1, "y_km": 49.8}, "heading_compass_deg": 45.0, "speed_mps": 180.0},
         {"position": {"x_km": 44.0, "y_km": 41.5}, "heading_compass_deg": 50.0, "speed_mps": 150.0}
@@ -97,9 +97,9 @@ impl From<[f64; 2]> for UnitPosition {
     "sams": [{"position": {"x_km": 85.0, "y_km": 78.0}, "cooldown_s": 0.0}]
 }))]
 pub struct MissionStateDto {
-    /// Mission time so far, s: a whole number of steps (`dt_s`, 4 s), below the step cap.
+    /// Mission time now, s: a whole number of steps (`dt_s`, 4 s), below the step cap.
     #[schema(example = 80.0, minimum = 0.0)]
-    pub elapsed_s: f64,
+    pub t_s: f64,
     /// Every UAV, in the scenario's order (lost ones too, with `alive: false`).
     pub uavs: Vec<UavStateDto>,
     /// Every SAM, in the scenario's order (destroyed ones too).

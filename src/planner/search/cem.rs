@@ -1,6 +1,6 @@
-//! The cross-entropy method's maths: how candidates are ranked ([`Rank`]), the
-//! offsets' time-correlated Gaussian ([`Distribution`]) refitted to the elites, and the
-//! [`Sampler`] that draws each candidate's offsets as it flies.
+//! The cross-entropy method's maths: how candidates are ranked (`Rank`), the
+//! offsets' time-correlated Gaussian (`Distribution`) refitted to the elites, and the
+//! `Sampler` that draws each candidate's offsets as it flies.
 
 use crate::planner::step::Perturb;
 use crate::planner::Summary;

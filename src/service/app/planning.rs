@@ -162,15 +162,16 @@ pub async fn plan(state: &AppState, job: PlanJob) -> Result<Planned, ApiError> {
     metrics::counter!(
         "sead_plans_total",
         "scenario" => job.plan.mission.scenario().name.clone(),
-        "status" => plan.outcome.status().as_str(),
-        "reason" => failure.unwrap_or("none"),
+        "outcome" => plan.outcome.status().as_str(),
+        // The JSON answer's `reason`; absent (an empty label) unless the plan failed.
+        "reason" => failure.unwrap_or(""),
     )
     .increment(1);
     metrics::counter!("sead_steps_simulated_total")
         .increment((plan.steps - plan.start_step) as u64);
     if searched.report.searched {
         metrics::counter!("sead_searches_total", "mode" => searched.report.mode.as_str(),
-            "found" => if plan.outcome.is_success() { "success" } else { "none" })
+            "outcome" => plan.outcome.status().as_str())
         .increment(1);
         metrics::histogram!("sead_search_seconds").record(searched.report.compute.as_secs_f64());
     }

@@ -1,6 +1,6 @@
 //! The handlers, one file per resource. Each turns its request into the domain's terms
-//! (a [`super::job::PlanJob`] for planning), calls the application layer and answers
-//! in the negotiated form; errors are [`super::error::ApiError`]s throughout.
+//! (a [`crate::service::app::job::PlanJob`] for planning), calls the application layer and answers
+//! in the negotiated form; errors are [`crate::service::error::ApiError`]s throughout.
 
 pub mod health;
 pub mod models;

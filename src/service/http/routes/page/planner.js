@@ -10,8 +10,6 @@ const NS = "http://www.w3.org/2000/svg";
 const PX = 640; // viewBox side
 const M = 40; // margin, px
 const COLOURS = { fighter: "#1f5fbf", jammer: "#2a9d3a", decoy: "#8a3fbf" };
-// The events marked on the map (the milestones of the server's pictures).
-const MARKED_EVENTS = new Set(["jamming_on", "uav_destroyed", "sam_destroyed", "left_map"]);
 
 const S = {
   scenarios: [],
@@ -21,7 +19,7 @@ const S = {
   planBody: null, // the request that produced it
   step: 0, // playback position (mission steps from t = 0)
   timer: null,
-  // Re-planning: the mission state at the paused time ({ elapsed_s, uavs, sams } as
+  // Re-planning: the mission state at the paused time ({ t_s, uavs, sams } as
   // POST /plan takes it; positions come from `sit`), or null to plan from t = 0.
   replan: null,
 };
@@ -117,7 +115,7 @@ function drawStatic() {
 
 // The step a plan starts at (0, or the elapsed steps of the state it re-planned).
 function startStep(p) {
-  return Math.round(p.start_s / p.dt_s);
+  return Math.round(p.start_t_s / p.dt_s);
 }
 
 function positionAt(i, step) {
@@ -174,7 +172,7 @@ function stateAt(step) {
     const [x, y] = S.sit.sams[j];
     return { position: { x_km: x, y_km: y }, alive, cooldown_s: alive ? cooldown * dt : 0 };
   });
-  return { elapsed_s: step * dt, uavs, sams };
+  return { t_s: step * dt, uavs, sams };
 }
 
 function lostAt(i) {
@@ -204,9 +202,9 @@ function drawDynamic() {
   const planned = !!S.plan;
   S.sit.sams.forEach(([x, y], j) => {
     const spec = S.sc.sams[j];
-    el("circle", { class: "ring sam-range", "data-ring": `sam${j}-range`, cx: px(x), cy: py(y), r: spec.range_km * k() }, rings);
+    el("circle", { class: "ring sam-range", "data-ring": `sam${j}_range`, cx: px(x), cy: py(y), r: spec.range_km * k() }, rings);
     if (spec.jammed_range_km < spec.range_km) {
-      const jam = el("circle", { class: "ring sam-jammed", "data-ring": `sam${j}-jammed-range`, cx: px(x), cy: py(y), r: spec.jammed_range_km * k() }, rings);
+      const jam = el("circle", { class: "ring sam-jammed", "data-ring": `sam${j}_jammed_range`, cx: px(x), cy: py(y), r: spec.jammed_range_km * k() }, rings);
       if (planned && jammingAt(S.step)) jam.setAttribute("stroke-width", 3);
     }
     const g = document.querySelector(`.sam[data-index="${j}"]`);
@@ -232,7 +230,7 @@ function drawDynamic() {
       m.setAttribute("visibility", "hidden");
     }
     if (spec.range_km > 0) {
-      el("circle", { class: "ring unit-range", "data-ring": `uav${i}-${spec.role === "fighter" ? "attack" : "jam"}-range`,
+      el("circle", { class: "ring unit-range", "data-ring": `uav${i}_${spec.role === "fighter" ? "attack" : "jam"}_range`,
         cx: px(at[0]), cy: py(at[1]), r: spec.range_km * k(), stroke: COLOURS[spec.role] }, rings);
     }
   });
@@ -252,7 +250,7 @@ function drawTracks() {
   }
   // The milestones, where the server says they happened (every event carries x_km, y_km).
   for (const e of S.plan.events) {
-    if (!MARKED_EVENTS.has(e.kind)) continue;
+    if (!e.milestone) continue;
     el("circle", { class: "event-mark", "data-kind": e.kind, cx: px(e.x_km), cy: py(e.y_km), r: 8 }, marks);
   }
 }
@@ -326,16 +324,6 @@ function drawPlayback() {
   }
 }
 
-const EVENT_TEXT = {
-  jamming_on: (e) => `jamming on (SAM ${e.sam})`,
-  jamming_off: (e) => `jamming off (SAM ${e.sam})`,
-  sam_engaged: (e) => `SAM ${e.sam} fires at ${S.sc.uavs[e.uav].role}`,
-  uav_destroyed: (e) => `${S.sc.uavs[e.uav].role} lost to SAM ${e.sam}`,
-  sam_ready: (e) => `SAM ${e.sam} ready to fire again`,
-  sam_destroyed: (e) => `SAM ${e.sam} destroyed by the ${S.sc.uavs[e.uav].role}`,
-  left_map: (e) => `${S.sc.uavs[e.uav].role} left the map`,
-};
-
 // What the search did, and the success probability under uncertainty.
 function showSearch(p) {
   const box = $("search-info");
@@ -345,7 +333,7 @@ function showSearch(p) {
     lines.push(`No search: the policy's rollout (${s.mode}).`);
   } else {
     const det = s.deterministic_outcome;
-    const detText = det.status === "failure" ? `${det.status} (${det.reason.replace("_", " ")})` : det.status;
+    const detText = det.caption;
     lines.push(`Search ${s.mode}: ${s.candidates} candidates in ${s.iterations} iterations, ` +
       `${s.succeeded} succeeded, ${s.compute_ms.toFixed(1)} ms` + (s.cut_short ? " (cut short by the time limit)" : "") + ".");
     lines.push(`The policy alone: ${detText} after ${s.deterministic_steps} steps` +
@@ -373,12 +361,12 @@ function showPlan() {
   let text;
   if (o.status === "success") text = `Success: SAM destroyed at t = ${p.mission_time_s} s (${p.steps} steps)`;
   else if (o.status === "truncated") text = `Truncated at the step cap (${p.steps} steps)`;
-  else text = `Failure: ${o.reason.replace("_", " ")} (${S.sc.uavs[o.uav].role}) at t = ${p.mission_time_s} s`;
-  if (p.start_s > 0) text += ` — re-planned from t = ${p.start_s} s`;
+  else text = `${o.caption[0].toUpperCase()}${o.caption.slice(1)} (${S.sc.uavs[o.uav].role}) at t = ${p.mission_time_s} s`;
+  if (p.start_t_s > 0) text += ` — re-planned from t = ${p.start_t_s} s`;
   out.textContent = text;
   out.className = "outcome " + o.status;
   out.dataset.status = o.status;
-  out.dataset.startS = p.start_s;
+  out.dataset.startTS = p.start_t_s;
   showSearch(p);
   const list = $("events");
   list.replaceChildren();
@@ -386,7 +374,7 @@ function showPlan() {
     const li = document.createElement("li");
     li.dataset.step = e.step;
     li.dataset.kind = e.kind;
-    li.textContent = `t = ${e.time_s} s — ${(EVENT_TEXT[e.kind] || ((x) => x.kind))(e)}`;
+    li.textContent = `t = ${e.t_s} s — ${e.label}`;
     list.appendChild(li);
   }
 }
@@ -521,12 +509,12 @@ function pauseAndEdit() {
 function showReplan() {
   const info = $("replan-info");
   if (S.replan) {
-    info.textContent = `Editing the mission at t = ${S.replan.elapsed_s} s: move a unit or the SAM, then re-plan the rest.`;
-    info.dataset.elapsedS = S.replan.elapsed_s;
-    $("plan").textContent = `Re-plan from t = ${S.replan.elapsed_s} s`;
+    info.textContent = `Editing the mission at t = ${S.replan.t_s} s: move a unit or the SAM, then re-plan the rest.`;
+    info.dataset.tS = S.replan.t_s;
+    $("plan").textContent = `Re-plan from t = ${S.replan.t_s} s`;
   } else {
     info.textContent = "";
-    delete info.dataset.elapsedS;
+    delete info.dataset.tS;
     $("plan").textContent = "Plan";
   }
   info.hidden = !S.replan;
