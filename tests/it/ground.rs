@@ -336,6 +336,11 @@ async fn ground_station_files_load_in_pymavlink_and_mavsdk() {
             )
             .await;
             assert_eq!(qgc.status(), StatusCode::OK);
+            // Its own media type: `application/json` is the plan's schema alone.
+            assert_eq!(
+                content_type(&qgc),
+                "application/vnd.qgroundcontrol.plan+json"
+            );
             let qgc_text = qgc.text().await.unwrap();
             check_qgc_format(&serde_json::from_str(&qgc_text).unwrap(), route);
             let qgc_path = dir.join(format!("{scenario}-{uav}.plan"));

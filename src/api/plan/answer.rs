@@ -286,18 +286,14 @@ pub struct PlanResponse {
     /// The mission's start (RFC 3339, UTC), when the request gave one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_time: Option<String>,
-    /// The decision sequence (absent when the request's `omit` names it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub decisions: Option<Vec<DecisionDto>>,
-    /// The trajectory of every UAV (absent when omitted).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub trajectory: Option<Vec<TrackDto>>,
-    /// Every event, with where it happened (absent when omitted).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub events: Option<Vec<EventDto>>,
-    /// Turn points per UAV for a controller (absent when omitted).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub waypoints: Option<Vec<RouteDto>>,
+    /// The decision sequence (empty when the request's `omit` names it).
+    pub decisions: Vec<DecisionDto>,
+    /// The trajectory of every UAV (empty when omitted).
+    pub trajectory: Vec<TrackDto>,
+    /// Every event, with where it happened (empty when omitted).
+    pub events: Vec<EventDto>,
+    /// Turn points per UAV for a controller (empty when omitted).
+    pub waypoints: Vec<RouteDto>,
     /// What the search did.
     pub search: SearchDto,
     /// The plan's estimated success probability under the request's uncertainty.

@@ -64,7 +64,7 @@ impl PlanResponse {
         Self::without(plan_id, mission, model, deterministic, searched, place, &[])
     }
 
-    /// The answer without the parts in `omit` (they are not even built).
+    /// The answer with the parts in `omit` left empty (they are not even built).
     pub fn without(
         plan_id: String,
         mission: &Mission,
@@ -90,10 +90,18 @@ impl PlanResponse {
             start_t_s: plan.time_at(0),
             origin: place.origin.map(Into::into),
             start_time: place.time(0.0),
-            decisions: keep(AnswerPart::Decisions).then(|| decisions(plan, &roles, place)),
-            trajectory: keep(AnswerPart::Trajectory).then(|| trajectory(plan, &roles, place)),
-            events: keep(AnswerPart::Events).then(|| events(mission, plan, place)),
-            waypoints: keep(AnswerPart::Waypoints).then(|| routes(plan, &roles, place)),
+            decisions: keep(AnswerPart::Decisions)
+                .then(|| decisions(plan, &roles, place))
+                .unwrap_or_default(),
+            trajectory: keep(AnswerPart::Trajectory)
+                .then(|| trajectory(plan, &roles, place))
+                .unwrap_or_default(),
+            events: keep(AnswerPart::Events)
+                .then(|| events(mission, plan, place))
+                .unwrap_or_default(),
+            waypoints: keep(AnswerPart::Waypoints)
+                .then(|| routes(plan, &roles, place))
+                .unwrap_or_default(),
             search: (&searched.report).into(),
             robustness: None,
         }

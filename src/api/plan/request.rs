@@ -249,7 +249,7 @@ pub struct PlanRequest {
     /// Position uncertainty: with it, the answer estimates the plan's success
     /// probability when the true positions differ.
     pub uncertainty: Option<UncertaintyDto>,
-    /// Parts of the answer to leave out, for controllers that need less (the default
+    /// Parts of the answer to leave empty, for controllers that need less (the default
     /// answer is complete): `decisions`, `trajectory`, `events`, `waypoints`.
     #[schema(example = json!(["trajectory", "decisions"]))]
     pub omit: Option<Vec<AnswerPart>>,

@@ -10,6 +10,9 @@ use crate::service::error::ApiError;
 
 /// Media type of GeoJSON (RFC 7946).
 pub const GEO_JSON: &str = "application/geo+json";
+/// Media type of a QGroundControl `.plan` file (JSON; QGroundControl registers none, so
+/// a vendor type of this service's own, RFC 6838 §3.2).
+pub const QGC_PLAN: &str = "application/vnd.qgroundcontrol.plan+json";
 
 /// The form of a plan's answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,8 +47,9 @@ impl AnswerForm {
             AnswerForm::GeoJson => GEO_JSON,
             AnswerForm::Svg => "image/svg+xml",
             AnswerForm::Png => "image/png",
-            // QGroundControl's plan files are JSON; it registers no media type.
-            AnswerForm::Qgc => "application/json",
+            // QGroundControl's plan files are JSON, but not the plan's JSON: their own
+            // (vendor) media type, so that one media type means one schema.
+            AnswerForm::Qgc => QGC_PLAN,
             AnswerForm::Wpl => "text/plain; charset=utf-8",
         }
     }

@@ -49,19 +49,6 @@ enum PlanErrors {
     Unavailable(Problem),
 }
 
-/// The JSON answers of `POST /plan`, for the OpenAPI document: the plan, or with
-/// `format=qgc` one UAV's QGroundControl plan file (both `application/json`).
-#[derive(serde::Serialize, utoipa::ToSchema)]
-#[serde(untagged)]
-// Only the OpenAPI document reads it, so its variants' sizes do not matter.
-#[allow(dead_code, clippy::large_enum_variant)]
-enum JsonAnswer {
-    /// The plan.
-    Plan(PlanResponse),
-    /// A QGroundControl plan file (`format=qgc`).
-    QgcPlan(crate::api::ground::QgcPlan),
-}
-
 /// `Server-Timing` (W3C): how long the search took, for browsers' and proxies' tools.
 fn server_timing(searched: &Searched) -> (header::HeaderName, String) {
     (
@@ -132,9 +119,10 @@ async fn plan_request(
         })))
     )),
     responses(
-        (status = 200, description = "The plan: JSON; GeoJSON with format=geojson; one UAV's QGroundControl .plan (JSON, `Content-Disposition: attachment`) with format=qgc, or its `QGC WPL 110` waypoint file (text) with format=wpl", content(
-            (JsonAnswer = "application/json"),
+        (status = 200, description = "The plan: JSON; GeoJSON with format=geojson; one UAV's QGroundControl .plan (JSON as application/vnd.qgroundcontrol.plan+json, `Content-Disposition: attachment`) with format=qgc, or its `QGC WPL 110` waypoint file (text) with format=wpl", content(
+            (PlanResponse = "application/json"),
             (PlanGeoJson = "application/geo+json"),
+            (crate::api::ground::QgcPlan = "application/vnd.qgroundcontrol.plan+json"),
             (String = "text/plain", example = json!("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t54.6597281\t10.7219032\t0\t1\n"))
         )),
         (status = 406, description = "The Accept header allows neither JSON nor GeoJSON", body = Problem, content_type = "application/problem+json"),
