@@ -74,7 +74,14 @@ impl PlanResponse {
         place: &Placement,
         omit: &[AnswerPart],
     ) -> PlanResponse {
-        let keep = |p: AnswerPart| !omit.contains(&p);
+        // An omitted part is empty, and never built.
+        fn part<T>(p: AnswerPart, omit: &[AnswerPart], build: impl FnOnce() -> Vec<T>) -> Vec<T> {
+            if omit.contains(&p) {
+                Vec::new()
+            } else {
+                build()
+            }
+        }
         let plan = &searched.plan;
         let roles = Roles(mission);
         PlanResponse {
@@ -90,18 +97,14 @@ impl PlanResponse {
             start_t_s: plan.time_at(0),
             origin: place.origin.map(Into::into),
             start_time: place.time(0.0),
-            decisions: keep(AnswerPart::Decisions)
-                .then(|| decisions(plan, &roles, place))
-                .unwrap_or_default(),
-            trajectory: keep(AnswerPart::Trajectory)
-                .then(|| trajectory(plan, &roles, place))
-                .unwrap_or_default(),
-            events: keep(AnswerPart::Events)
-                .then(|| events(mission, plan, place))
-                .unwrap_or_default(),
-            waypoints: keep(AnswerPart::Waypoints)
-                .then(|| routes(plan, &roles, place))
-                .unwrap_or_default(),
+            decisions: part(AnswerPart::Decisions, omit, || {
+                decisions(plan, &roles, place)
+            }),
+            trajectory: part(AnswerPart::Trajectory, omit, || {
+                trajectory(plan, &roles, place)
+            }),
+            events: part(AnswerPart::Events, omit, || events(mission, plan, place)),
+            waypoints: part(AnswerPart::Waypoints, omit, || routes(plan, &roles, place)),
             search: (&searched.report).into(),
             robustness: None,
         }
