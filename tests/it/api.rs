@@ -819,3 +819,68 @@ async fn every_schema_example_uses_the_schema_s_own_fields() {
         sead_planner::api::plan::PLAN_SCHEMA_VERSION
     );
 }
+
+/// The `curl … -d '{…}'` requests of the README's shell blocks: (path with query, body).
+fn readme_requests(readme: &str) -> Vec<(String, Value)> {
+    let mut out = Vec::new();
+    for block in readme.split("```sh\n").skip(1) {
+        let block = block.split("```").next().unwrap_or_default();
+        for part in block.split("curl ").skip(1) {
+            let Some(path) = part
+                .split_whitespace()
+                .find_map(|w| w.trim_matches('\'').strip_prefix("localhost:8080"))
+            else {
+                continue;
+            };
+            let Some(body) = part.split("-d '").nth(1).and_then(|b| b.split('\'').next()) else {
+                continue; // `-d @file`
+            };
+            out.push((path.to_string(), serde_json::from_str(body).expect(body)));
+        }
+    }
+    out
+}
+
+/// `shown` is `real` where it says anything: arrays may end early with a `"…"` string.
+fn shown_in(shown: &Value, real: &Value, at: &str) {
+    match (shown, real) {
+        (Value::Object(s), Value::Object(r)) => {
+            for (k, v) in s {
+                let r = r.get(k).unwrap_or_else(|| panic!("{at}.{k} is not in the answer"));
+                shown_in(v, r, &format!("{at}.{k}"));
+            }
+        }
+        (Value::Array(s), Value::Array(r)) => {
+            for (i, v) in s.iter().enumerate() {
+                if v.as_str().is_some_and(|t| t.starts_with('…')) {
+                    continue;
+                }
+                shown_in(v, &r[i], &format!("{at}[{i}]"));
+            }
+        }
+        _ => assert_eq!(shown, real, "{at}"),
+    }
+}
+
+#[tokio::test]
+async fn the_readme_examples_are_what_the_service_does() {
+    let readme =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
+            .unwrap();
+    let app = spawn_app().await;
+    let requests = readme_requests(&readme);
+    assert!(requests.len() >= 4, "{requests:?}");
+    for (path, body) in &requests {
+        let r = post_with(&app, path, None, body).await;
+        assert_eq!(r.status(), StatusCode::OK, "README's {path} {body}");
+    }
+    // The answer shown after the first request is that request's real answer.
+    let shown = readme
+        .split("```json\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .unwrap();
+    let shown: Value = serde_json::from_str(shown).unwrap();
+    let real: Value = app.post_plan(&requests[0].1).await.json().await.unwrap();
+    shown_in(&shown, &real, "answer");
+}
