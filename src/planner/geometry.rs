@@ -3,7 +3,7 @@
 //! each event happened, and the route simplified to waypoints. Pure functions of a
 //! mission and its plan, in the map's km frame.
 
-use crate::sim::engine::arc_part;
+use crate::sim::action::arc_part;
 use crate::sim::{Command, Env, Event, EventKind, Mission, UavRole};
 
 use super::Plan;
@@ -13,7 +13,7 @@ pub const ARC_POINTS: usize = 6;
 
 /// UAV `uav`'s track as flown, km: the plan's points after every step, and under
 /// flight limits also points along each step's arc between them (the engine flies a
-/// step as an arc, [`crate::sim::engine::arc`]; without limits it flies straight).
+/// step as an arc, [`crate::sim::action::arc`]; without limits it flies straight).
 pub fn flown_track(mission: &Mission, plan: &Plan, uav: usize) -> Vec<[f64; 2]> {
     let track = &plan.tracks[uav];
     let sc = mission.scenario();

@@ -19,8 +19,8 @@ use std::f64::consts::PI;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::engine::State;
 use super::scenario::Scenario;
+use super::state::State;
 
 /// What the heading output is measured from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -275,6 +275,29 @@ pub fn command_to_action(
     let frac = (speed_mps / max_speed_mps).clamp(min_speed_frac, 1.0);
     let a_speed = 2.0 * (frac - min_speed_frac) / (1.0 - min_speed_frac).max(1e-12) - 1.0;
     [(h / PI) as f32, a_speed.clamp(-1.0, 1.0) as f32]
+}
+
+/// The displacement, km, of a step flown from `from` to `to` over `dt_s`: a circular
+/// arc at a steady turn rate and the mean speed v̄ (the speed changes steadily, so the
+/// distance flown is v̄·dt). The chord of an arc of length s turning by Δ is
+/// s·sinc(Δ/2) along the mean heading.
+pub fn arc(from: Command, to: Command, dt_s: f64) -> nalgebra::Vector2<f64> {
+    arc_part(from, to, dt_s, 1.0)
+}
+
+/// The first `part` (in [0, 1]) of the arc of [`arc`]: where the UAV is that far into
+/// the step (pictures draw a step's arc through such points).
+pub fn arc_part(from: Command, to: Command, dt_s: f64, part: f64) -> nalgebra::Vector2<f64> {
+    let turn = part * wrap_pi(to.heading_rad - from.heading_rad);
+    let s_km = part * (0.5 * (from.speed_mps + to.speed_mps) * dt_s / 1000.0);
+    let half = 0.5 * turn;
+    let sinc = if half.abs() < 1e-4 {
+        1.0 - half * half / 6.0
+    } else {
+        half.sin() / half
+    };
+    let mid = from.heading_rad + half;
+    nalgebra::Vector2::new(mid.cos(), mid.sin()) * (s_km * sinc)
 }
 
 #[cfg(test)]

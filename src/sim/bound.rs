@@ -12,8 +12,8 @@
 //! Evaluation reports plans beside it; the search uses it (from a rollout's last state)
 //! to rank candidates that have not finished yet.
 
-use super::engine::State;
 use super::scenario::{Scenario, UavRole};
+use super::state::State;
 
 /// Steps each UAV covers at most per step, km: the fastest unit's.
 fn km_per_step(scenario: &Scenario) -> f64 {

@@ -12,92 +12,15 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::action::{command_for, Command};
+use super::action::{arc, command_for, Command};
 use super::events::{Event, EventKind, Failure, Outcome};
 use super::randomise::sample_situation;
 use super::reward::{potential, step_reward};
 use super::scenario::{Scenario, UavRole};
 use super::situation::{Mission, Situation};
+use super::state::{SamState, State, UavState};
 use crate::fields::FieldErrors;
 use crate::rng::Rng;
-
-/// Dynamic state of one UAV.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct UavState {
-    /// Position in km.
-    pub pos: Vector2<f64>,
-    /// Not destroyed and still on the map.
-    pub alive: bool,
-    /// Left the map (then also not alive).
-    pub left_map: bool,
-    /// The last command flown: the heading and speed the UAV flies now (zero speed
-    /// before the first step of an unlimited scenario; under flight limits the start's
-    /// heading toward the nearest SAM at the start speed, and what the next turn and
-    /// speed change start from).
-    pub last_command: Command,
-}
-
-/// Dynamic state of one SAM.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SamState {
-    /// Position in km.
-    pub pos: Vector2<f64>,
-    /// Not destroyed.
-    pub alive: bool,
-    /// A live jammer is within its jam range of this SAM (after this step's moves).
-    pub jammed: bool,
-    /// Steps during which this SAM still cannot fire (0 = ready).
-    pub cooldown: u32,
-}
-
-impl SamState {
-    /// The SAM's current engagement range given its jamming state.
-    pub fn current_range(&self, spec: &super::scenario::SamSpec) -> f64 {
-        if self.jammed {
-            spec.jammed_range_km
-        } else {
-            spec.range_km
-        }
-    }
-}
-
-/// Everything the next step depends on.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct State {
-    /// Steps taken so far.
-    pub step: u32,
-    /// UAVs in scenario order.
-    pub uavs: Vec<UavState>,
-    /// SAMs in scenario order.
-    pub sams: Vec<SamState>,
-}
-
-impl State {
-    /// The live UAVs of `role`, each with its spec: the one filter the bound and the
-    /// training rules share.
-    pub fn live_units<'a>(
-        &'a self,
-        scenario: &'a Scenario,
-        role: UavRole,
-    ) -> impl Iterator<Item = (&'a UavState, &'a super::scenario::UavSpec)> + 'a {
-        self.uavs
-            .iter()
-            .zip(&scenario.uavs)
-            .filter(move |(u, s)| u.alive && s.role == role)
-    }
-
-    /// The live SAM nearest to `pos` and its distance, km (lowest index on ties);
-    /// `None` once every SAM is destroyed. The one definition the tactic, the shaped
-    /// reward and the planner's safety margin share.
-    pub fn nearest_live_sam(&self, pos: Vector2<f64>) -> Option<(usize, f64)> {
-        self.sams
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.alive)
-            .map(|(j, s)| (j, (pos - s.pos).norm()))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-    }
-}
 
 /// Side information of `reset` and `step`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -373,7 +296,7 @@ fn event(kind: EventKind) -> Event {
 /// Rule 1, kinematics (eq. 12): every live UAV flies its command, x' = v cos φ,
 /// y' = v sin φ over dt; one that leaves the map takes no further part. Under flight
 /// limits the step is a circular arc instead: the heading turns steadily from the old
-/// to the new one at the step's mean speed (see [`arc`]).
+/// to the new one at the step's mean speed (see [`arc`](super::action::arc)).
 fn move_uavs(sc: &Scenario, st: &mut State, action: &[f32], events: &mut Vec<Event>) {
     let l = sc.map_size_km;
     for i in 0..st.uavs.len() {
@@ -395,29 +318,6 @@ fn move_uavs(sc: &Scenario, st: &mut State, action: &[f32], events: &mut Vec<Eve
             events.push(event(EventKind::LeftMap { uav: i }));
         }
     }
-}
-
-/// The displacement, km, of a step flown from `from` to `to` over `dt_s`: a circular
-/// arc at a steady turn rate and the mean speed v̄ (the speed changes steadily, so the
-/// distance flown is v̄·dt). The chord of an arc of length s turning by Δ is
-/// s·sinc(Δ/2) along the mean heading.
-pub fn arc(from: Command, to: Command, dt_s: f64) -> Vector2<f64> {
-    arc_part(from, to, dt_s, 1.0)
-}
-
-/// The first `part` (in [0, 1]) of the arc of [`arc`]: where the UAV is that far into
-/// the step (pictures draw a step's arc through such points).
-pub fn arc_part(from: Command, to: Command, dt_s: f64, part: f64) -> Vector2<f64> {
-    let turn = part * super::action::wrap_pi(to.heading_rad - from.heading_rad);
-    let s_km = part * (0.5 * (from.speed_mps + to.speed_mps) * dt_s / 1000.0);
-    let half = 0.5 * turn;
-    let sinc = if half.abs() < 1e-4 {
-        1.0 - half * half / 6.0
-    } else {
-        half.sin() / half
-    };
-    let mid = from.heading_rad + half;
-    Vector2::new(mid.cos(), mid.sin()) * (s_km * sinc)
 }
 
 /// Rule 2 without its events, for a state put together mid-mission.

@@ -8,7 +8,8 @@
 //! * [`action`] — the single mapping from policy outputs to flight commands.
 //! * [`situation`] — where units start, its check, and [`Mission`] (the checked form).
 //! * [`events`] — outcomes, failure reasons and events, each with its one name.
-//! * [`engine`] — state, engagement rules, `reset` / `step`.
+//! * [`state`] — the dynamic state of the UAVs and SAMs.
+//! * [`engine`] — the engagement rules, `reset` / `step`.
 //! * [`observation`] — the `paper` and `markov` observation layouts.
 //! * [`reward`] — the `paper` and `shaped` rewards.
 //! * [`randomise`] — `local` and `wide` start randomisation.
@@ -24,16 +25,18 @@ pub mod randomise;
 pub mod reward;
 pub mod scenario;
 pub mod situation;
+pub mod state;
 pub mod tactic;
 pub mod vec_env;
 
 pub use action::{map_action, ActionFrame, Command};
-pub use engine::{Env, EnvError, Info, State, StepResult};
+pub use engine::{Env, EnvError, Info, StepResult};
 pub use events::{Event, EventKind, Failure, FailureReason, Outcome, OutcomeStatus};
 pub use observation::ObsLayout;
 pub use reward::RewardKind;
 pub use scenario::{Randomisation, Scenario, UavRole};
 pub use situation::{Mission, Situation};
+pub use state::State;
 pub use vec_env::VecEnv;
 
 /// Runs one episode from `situation` with a policy given as a closure from the

@@ -25,8 +25,8 @@ use serde::{Deserialize, Serialize};
 
 use nalgebra::Vector2;
 
-use super::engine::State;
 use super::scenario::Scenario;
+use super::state::State;
 
 /// A named observation layout.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -21,9 +21,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::engine::State;
 use super::events::Outcome;
 use super::scenario::{Scenario, UavRole};
+use super::state::State;
 
 /// Which reward function the environment pays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

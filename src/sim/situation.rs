@@ -5,8 +5,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::action::{wrap_pi, Command};
-use super::engine::{SamState, State, UavState};
 use super::scenario::{Scenario, UavRole};
+use super::state::{SamState, State, UavState};
 use crate::fields::FieldErrors;
 
 /// Positions of every unit at t = 0: the input of a plan.

@@ -15,8 +15,8 @@
 //! is a function of the observed state, so the tactic can be cloned.
 
 use super::action::action_for;
-use super::engine::State;
 use super::scenario::{Scenario, UavRole};
+use super::state::State;
 
 /// How far outside a SAM's range units stage before they commit, km. Holding units
 /// close in slowly from here toward the hold floor.

@@ -3,9 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::engine::{Env, EnvError, State};
+use super::engine::{Env, EnvError};
 use super::events::Outcome;
 use super::scenario::{Scenario, UavRole};
+use super::state::State;
 use crate::rng::Rng;
 
 /// Rules a trainer may add to its environments' episodes; none changes the engine, and

@@ -16,7 +16,9 @@
 //! * [`bc`] — optional warm start: behaviour cloning of the scripted tactic.
 //! * [`exit`] — optional search-guided training: the plan-time search as teacher.
 //! * [`plot`] — learning curves (mean ± std over seeds) as CSV and SVG.
-//! * [`run`] — the training loop: metrics CSV, progress, evaluation, checkpoints.
+//! * [`metrics`] — a round's row of `metrics.csv`.
+//! * [`init`] — fine-tuning from a finished run (`init_from`).
+//! * [`run`] — the training loop: progress, evaluation, checkpoints.
 //! * [`artifact`] — the trained model's files: ONNX with metadata, TOML, model card.
 
 pub mod a2c;
@@ -26,8 +28,10 @@ pub mod collect;
 pub mod config;
 pub mod exit;
 pub mod grad;
+pub mod init;
 pub mod learner;
 pub mod loss;
+pub mod metrics;
 pub mod optim;
 pub mod plot;
 pub mod ppo;

@@ -15,8 +15,10 @@ use super::collect::{collect, gae};
 use super::config::base_scenario;
 use super::config::{Algorithm, TrainConfig, TrainRandomisation};
 use super::exit::ExitState;
+use super::init::Source;
 use super::learner::{frozen, Learner};
 use super::loss::LossStats;
+use super::metrics::{Metrics, CSV_HEADER};
 use super::optim::{clamp_log_std, Adam};
 use super::stats::RunningStats;
 use crate::eval::{eval_sets, evaluate, EvalReport, TRAINING_EVAL_SEED};
@@ -91,77 +93,6 @@ pub fn eval_score(report: &EvalReport) -> (usize, f64) {
     (success, -steps)
 }
 
-/// One row of `metrics.csv`.
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct Metrics {
-    /// Environment steps so far.
-    pub global_step: u64,
-    /// Rounds so far.
-    pub round: usize,
-    /// `losses/policy_loss`.
-    pub policy_loss: f64,
-    /// `losses/value_loss`.
-    pub value_loss: f64,
-    /// `losses/entropy`.
-    pub entropy: f64,
-    /// `losses/approx_kl`.
-    pub approx_kl: f64,
-    /// `losses/clipfrac`.
-    pub clipfrac: f64,
-    /// `charts/episodic_return`: mean over training episodes ended this round.
-    pub episodic_return: Option<f64>,
-    /// `charts/success_rate`: fraction of training episodes ended this round that succeeded.
-    pub success_rate: Option<f64>,
-    /// `charts/eval_success_local` (deterministic, in-training set).
-    pub eval_success_local: Option<f64>,
-    /// `charts/eval_success_wide`.
-    pub eval_success_wide: Option<f64>,
-    /// `charts/learning_rate`.
-    pub learning_rate: f64,
-    /// `charts/SPS`: environment steps per second in this round.
-    pub sps: f64,
-    /// Wall time since the start of the run, s.
-    pub wall_time_s: f64,
-    /// `exit/searched`: starts of this round's search round the policy did not win.
-    pub exit_searched: Option<usize>,
-    /// `exit/solved`: of those, the ones the search solved.
-    pub exit_solved: Option<usize>,
-    /// `exit/buffer`: labelled transitions held.
-    pub exit_buffer: Option<usize>,
-    /// `exit/imitation_loss`: mean loss of this round's supervised steps on the buffer.
-    pub exit_imitation_loss: Option<f64>,
-}
-
-const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,exit/imitation_loss,charts/SPS,wall_time_s";
-
-impl Metrics {
-    fn csv(&self) -> String {
-        let o = |x: Option<f64>| x.map(|v| format!("{v:.6}")).unwrap_or_default();
-        let u = |x: Option<usize>| x.map(|v| v.to_string()).unwrap_or_default();
-        format!(
-            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{},{},{},{},{:.1},{:.2}",
-            self.global_step,
-            self.round,
-            self.policy_loss,
-            self.value_loss,
-            self.entropy,
-            self.approx_kl,
-            self.clipfrac,
-            o(self.episodic_return),
-            o(self.success_rate),
-            o(self.eval_success_local),
-            o(self.eval_success_wide),
-            self.learning_rate,
-            u(self.exit_searched),
-            u(self.exit_solved),
-            u(self.exit_buffer),
-            o(self.exit_imitation_loss),
-            self.sps,
-            self.wall_time_s
-        )
-    }
-}
-
 fn env_scenarios(cfg: &TrainConfig, base: &Scenario) -> Vec<Scenario> {
     let local = Randomisation::Local {
         radius_km: cfg.local_radius_km,
@@ -185,13 +116,8 @@ fn env_scenarios(cfg: &TrainConfig, base: &Scenario) -> Vec<Scenario> {
         .collect()
 }
 
-/// The network and normalisation statistics a fine-tuning run starts from: the exported
-/// network of the finished run in `dir`, checked against the fresh network `fresh` this
-/// run would otherwise start with (same scenario, layouts, depth and sharing). The
-/// statistics are rebuilt from the normalisation frozen into that network, so the first
-/// round sees exactly the inputs and value scale the exported network was evaluated
-/// with; their sample counts are the source's at its end (not at its best round), which
-/// only sets how slowly they move on.
+/// The network and statistics a fine-tuning run starts from: the finished run in
+/// `dir`, loaded and checked by [`super::init::initial_from`].
 fn initial_from(
     cfg: &TrainConfig,
     dir: &Path,
@@ -199,87 +125,16 @@ fn initial_from(
 ) -> Result<(ActorCritic, RunningStats, RunningStats)> {
     let src = load_checkpoint(&RunDir(dir.to_path_buf()).checkpoint())
         .with_context(|| format!("init_from = {}", dir.display()))?;
-    let mut p = Vec::new();
-    if src.cfg.scenario != cfg.scenario {
-        p.push(format!(
-            "it played `{}`, this run plays `{}`",
-            src.cfg.scenario, cfg.scenario
-        ));
-    }
-    if !src.finished() {
-        p.push(format!(
-            "it stopped at round {} of {}",
-            src.round,
-            src.cfg.num_rounds()
-        ));
-    }
-    if src.cfg.observation != cfg.observation {
-        p.push(format!(
-            "its observation is `{}`, this run's `{}`",
-            src.cfg.observation.name(),
-            cfg.observation.name()
-        ));
-    }
-    if src.cfg.action_frame != cfg.action_frame {
-        p.push(format!(
-            "its action frame is `{}`, this run's `{}`",
-            src.cfg.action_frame.as_str(),
-            cfg.action_frame.as_str()
-        ));
-    }
-    if (src.net.obs_dim, src.net.act_dim) != (fresh.obs_dim, fresh.act_dim) {
-        p.push(format!(
-            "its network maps {} inputs to {} actions, this scenario's {} to {}",
-            src.net.obs_dim, src.net.act_dim, fresh.obs_dim, fresh.act_dim
-        ));
-    }
-    let net = src
-        .final_net()
-        .widened(&cfg.hidden, &mut Rng::derive(cfg.seed, 6));
-    if let Err(e) = &net {
-        p.push(e.clone());
-    }
-    if src.cfg.tricks.shared_trunk != cfg.tricks.shared_trunk {
-        p.push(format!(
-            "its actor and critic {} a trunk, this run's {}",
-            if src.cfg.tricks.shared_trunk {
-                "share"
-            } else {
-                "do not share"
-            },
-            if cfg.tricks.shared_trunk {
-                "do"
-            } else {
-                "do not"
-            }
-        ));
-    }
-    if src.cfg.tricks.obs_norm != cfg.tricks.obs_norm
-        || src.cfg.tricks.value_norm != cfg.tricks.value_norm
-    {
-        p.push("its normalisation tricks differ from this run's".into());
-    }
-    if !p.is_empty() {
-        anyhow::bail!(
-            "init_from = {}: cannot fine-tune from it: {}",
-            dir.display(),
-            p.join("; ")
-        );
-    }
-    let net = net.map_err(anyhow::Error::msg)?;
-    // `RunningStats::std_f32` adds 1e-8 to the variance; taken off here, the first
-    // round's standard deviations come back as the frozen ones.
-    let stats = |mean: &[f32], std: &[f32], count: f64| RunningStats {
-        mean: mean.iter().map(|&m| m as f64).collect(),
-        var: std
-            .iter()
-            .map(|&s| ((s as f64).powi(2) - 1e-8).max(0.0))
-            .collect(),
-        count,
+    let source = Source {
+        cfg: &src.cfg,
+        finished: src.finished(),
+        round: src.round,
+        trained: &src.net,
+        net: src.final_net(),
+        obs_count: src.obs_stats.count,
+        ret_count: src.ret_stats.count,
     };
-    let obs_stats = stats(&net.obs_mean, &net.obs_std, src.obs_stats.count);
-    let ret_stats = stats(&[net.value_offset], &[net.value_scale], src.ret_stats.count);
-    Ok((net, obs_stats, ret_stats))
+    super::init::initial_from(cfg, &dir.display().to_string(), source, fresh)
 }
 
 impl TrainerState {

@@ -846,7 +846,9 @@ fn shown_in(shown: &Value, real: &Value, at: &str) {
     match (shown, real) {
         (Value::Object(s), Value::Object(r)) => {
             for (k, v) in s {
-                let r = r.get(k).unwrap_or_else(|| panic!("{at}.{k} is not in the answer"));
+                let r = r
+                    .get(k)
+                    .unwrap_or_else(|| panic!("{at}.{k} is not in the answer"));
                 shown_in(v, r, &format!("{at}.{k}"));
             }
         }

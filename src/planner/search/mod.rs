@@ -34,15 +34,20 @@
 //!   what a search reports ([`SearchReport`], [`Searched`]).
 //! * [`cem`] — the cross-entropy maths: the rank key, the offsets' distribution and
 //!   the sampler that draws a candidate's offsets as it flies.
-//! * [`job`] — [`SearchJob`], a planning job as a state machine, and
-//!   [`plan_with_search`], which drives one.
+//! * [`stages`] — the data of [`SearchJob`] and of its stages.
+//! * [`iterate`] — a search's iterations (methods of [`SearchJob`]).
+//! * [`job`] — the stage machine of [`SearchJob`], and [`plan_with_search`], which
+//!   drives one.
 
 pub mod cem;
+pub mod iterate;
 pub mod job;
 pub mod options;
+pub mod stages;
 
 pub use cem::{ALPHA, DEFAULT_POLICY_STD, NO_PRIOR_STD, RHO, SPREAD};
-pub use job::{plan_with_search, SearchJob};
+pub use job::plan_with_search;
 pub use options::{
     Actions, CandidateId, JobExtras, Prior, SearchMode, SearchOptions, SearchReport, Searched,
 };
+pub use stages::SearchJob;

@@ -1,0 +1,74 @@
+//! `metrics.csv`: one row per round, under CleanRL's metric names.
+
+use serde::Serialize;
+
+/// One row of `metrics.csv`.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Metrics {
+    /// Environment steps so far.
+    pub global_step: u64,
+    /// Rounds so far.
+    pub round: usize,
+    /// `losses/policy_loss`.
+    pub policy_loss: f64,
+    /// `losses/value_loss`.
+    pub value_loss: f64,
+    /// `losses/entropy`.
+    pub entropy: f64,
+    /// `losses/approx_kl`.
+    pub approx_kl: f64,
+    /// `losses/clipfrac`.
+    pub clipfrac: f64,
+    /// `charts/episodic_return`: mean over training episodes ended this round.
+    pub episodic_return: Option<f64>,
+    /// `charts/success_rate`: fraction of training episodes ended this round that succeeded.
+    pub success_rate: Option<f64>,
+    /// `charts/eval_success_local` (deterministic, in-training set).
+    pub eval_success_local: Option<f64>,
+    /// `charts/eval_success_wide`.
+    pub eval_success_wide: Option<f64>,
+    /// `charts/learning_rate`.
+    pub learning_rate: f64,
+    /// `charts/SPS`: environment steps per second in this round.
+    pub sps: f64,
+    /// Wall time since the start of the run, s.
+    pub wall_time_s: f64,
+    /// `exit/searched`: starts of this round's search round the policy did not win.
+    pub exit_searched: Option<usize>,
+    /// `exit/solved`: of those, the ones the search solved.
+    pub exit_solved: Option<usize>,
+    /// `exit/buffer`: labelled transitions held.
+    pub exit_buffer: Option<usize>,
+    /// `exit/imitation_loss`: mean loss of this round's supervised steps on the buffer.
+    pub exit_imitation_loss: Option<f64>,
+}
+
+pub const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,exit/imitation_loss,charts/SPS,wall_time_s";
+
+impl Metrics {
+    pub fn csv(&self) -> String {
+        let o = |x: Option<f64>| x.map(|v| format!("{v:.6}")).unwrap_or_default();
+        let u = |x: Option<usize>| x.map(|v| v.to_string()).unwrap_or_default();
+        format!(
+            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{},{},{},{},{:.1},{:.2}",
+            self.global_step,
+            self.round,
+            self.policy_loss,
+            self.value_loss,
+            self.entropy,
+            self.approx_kl,
+            self.clipfrac,
+            o(self.episodic_return),
+            o(self.success_rate),
+            o(self.eval_success_local),
+            o(self.eval_success_wide),
+            self.learning_rate,
+            u(self.exit_searched),
+            u(self.exit_solved),
+            u(self.exit_buffer),
+            o(self.exit_imitation_loss),
+            self.sps,
+            self.wall_time_s
+        )
+    }
+}
