@@ -3,7 +3,7 @@
 
 Fails (exit 1) on a file of `src/` over 500 lines (its test module and generated code
 not counted) or a function over 80 lines whose doc comment does not say why it is
-long (a line containing "long because", any case). Generated files are those whose
+long (a line saying "long because", "long on purpose" or "kept whole", any case). Generated files are those whose
 first lines say so (`@generated`, "generated from").
 
 Usage: scripts/code-size.py [--root src]
@@ -103,7 +103,7 @@ def main():
             if len(lines) > FILE_MAX:
                 bad.append(f"{path}: {len(lines)} lines (over {FILE_MAX}, tests not counted)")
             for name, at, length, doc in functions(lines, code):
-                if length > FN_MAX and not re.search(r"long because", doc, re.I):
+                if length > FN_MAX and not re.search(r"long because|long on purpose|kept whole", doc, re.I):
                     bad.append(f"{path}:{at}: fn {name} is {length} lines (over {FN_MAX}) "
                                "and its doc does not say why")
     for b in bad:

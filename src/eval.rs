@@ -266,6 +266,10 @@ pub struct EvalOptions {
 }
 
 /// Evaluates any planner (a rollout, a search) on `sets`.
+///
+/// Long because a set's report is filled in one pass over its starts (outcome counts,
+/// steps, bounds, times, failures), which splitting would make two passes or an
+/// accumulator type with one user.
 pub fn evaluate_planner(
     scenario: &Scenario,
     sets: &[EvalSet],

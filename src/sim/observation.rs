@@ -151,6 +151,9 @@ impl ObsLayout {
     }
 
     /// Writes the observation of `state` into `out` (length [`ObsLayout::dim`]).
+    ///
+    /// Long because it is one `match` arm per layout, each the layout's feature list
+    /// in order (the names of [`ObsLayout::feature_names`] line for line).
     pub fn write(self, scenario: &Scenario, state: &State, out: &mut [f32]) {
         debug_assert_eq!(out.len(), self.dim(scenario));
         let l = scenario.map_size_km;

@@ -181,6 +181,9 @@ impl Underway {
 
     /// Every reason this cannot be a state of a mission of `scenario` still under way,
     /// each naming its field (`uavs[0].speed_mps`) and why. Empty when it is one.
+    ///
+    /// Long because it is a list of independent checks, one per rule a state must keep,
+    /// read top to bottom.
     pub fn problems(&self, scenario: &Scenario) -> FieldErrors {
         let mut out = FieldErrors::new();
         let situation = self.situation();

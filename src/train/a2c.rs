@@ -4,8 +4,8 @@
 
 use super::collect::Transitions;
 use super::learner::Learner;
-use super::loss::{Coefs, LossStats, Surrogate};
-use super::ppo::minibatch_epochs;
+use super::loss::{LossStats, Surrogate};
+use super::ppo::{minibatch_epochs, Pass};
 
 /// One A2C update: a single gradient step on the whole round.
 pub fn update(
@@ -15,20 +15,11 @@ pub fn update(
     targets: &[f32],
     frac: f64,
 ) -> LossStats {
-    let cfg = st.cfg.clone();
-    let coefs = Coefs {
-        vf: cfg.vf_coef,
-        ent: cfg.entropy_coef(),
+    let pass = Pass {
+        surrogate: Surrogate::Vanilla,
+        epochs: 1,
+        minibatch: adv.len(),
+        lr: st.cfg.lr_at(frac),
     };
-    minibatch_epochs(
-        st,
-        r,
-        adv,
-        targets,
-        Surrogate::Vanilla,
-        &coefs,
-        1,
-        adv.len(),
-        cfg.lr_at(frac),
-    )
+    minibatch_epochs(st, r, adv, targets, pass)
 }

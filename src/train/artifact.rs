@@ -98,6 +98,8 @@ pub fn write_model(
 /// The model card (markdown) of the model at `path`: what it plays, how it was
 /// trained, its held-out evaluation if any, the command that retrains it from the TOML
 /// beside it, and the configuration.
+///
+/// Long because it is the card's markdown template, section after section.
 pub fn model_card(
     name: &str,
     cfg: &TrainConfig,

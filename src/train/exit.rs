@@ -94,6 +94,9 @@ impl ExitState {
 }
 
 /// Draws starts, searches where the policy fails, and adds the found plans' labels.
+///
+/// Long because it is one loop over the drawn starts, each going through the same
+/// steps (the policy's rollout, the rewound and the full search, the labels).
 pub fn search_round(
     st: &mut Learner<'_>,
     exit: &mut Option<ExitState>,

@@ -17,38 +17,50 @@ pub fn update(
     targets: &[f32],
     frac: f64,
 ) -> LossStats {
-    let cfg = st.cfg.clone();
-    let coefs = Coefs {
-        vf: cfg.vf_coef,
-        ent: cfg.entropy_coef(),
+    let cfg = st.cfg;
+    let pass = Pass {
+        surrogate: Surrogate::Clipped(cfg.clip_at(frac)),
+        epochs: cfg.epochs,
+        minibatch: cfg.minibatch_size,
+        lr: cfg.lr_at(frac),
     };
-    minibatch_epochs(
-        st,
-        r,
-        adv,
-        targets,
-        Surrogate::Clipped(cfg.clip_at(frac)),
-        &coefs,
-        cfg.epochs,
-        cfg.minibatch_size,
-        cfg.lr_at(frac),
-    )
+    minibatch_epochs(st, r, adv, targets, pass)
 }
 
-/// Epochs of shuffled minibatch gradient steps; shared by PPO and A2C (which uses one
-/// epoch of one minibatch with the vanilla surrogate).
-#[allow(clippy::too_many_arguments)]
+/// How [`minibatch_epochs`] passes over a round: the one difference between PPO (the
+/// clipped surrogate, several epochs of minibatches) and A2C (the vanilla surrogate, one
+/// step on the whole round).
+pub struct Pass {
+    /// The policy surrogate.
+    pub surrogate: Surrogate,
+    /// Passes over the round.
+    pub epochs: usize,
+    /// Samples per gradient step.
+    pub minibatch: usize,
+    /// Learning rate of every step.
+    pub lr: f64,
+}
+
+/// Epochs of shuffled minibatch gradient steps on the loss of eq. 16 (value and
+/// entropy coefficients from the config); shared by PPO and A2C, which differ only in
+/// their [`Pass`].
 pub fn minibatch_epochs(
     st: &mut Learner<'_>,
     r: &Transitions,
     adv: &[f32],
     targets: &[f32],
-    surrogate: Surrogate,
-    coefs: &Coefs,
-    epochs: usize,
-    minibatch: usize,
-    lr: f64,
+    pass: Pass,
 ) -> LossStats {
+    let Pass {
+        surrogate,
+        epochs,
+        minibatch,
+        lr,
+    } = pass;
+    let coefs = &Coefs {
+        vf: st.cfg.vf_coef,
+        ent: st.cfg.entropy_coef(),
+    };
     let (d, a_dim) = (st.net.obs_dim, st.net.act_dim);
     let n = adv.len();
     let mut idx: Vec<usize> = (0..n).collect();

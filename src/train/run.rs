@@ -194,6 +194,9 @@ impl TrainerState {
 
     /// One round: rollout, GAE, update, statistics, and with `exit.every > 0` the
     /// search-guided steps. Returns its metrics.
+    ///
+    /// Long because it is the paper's Table 2 loop in its order, then the round's row of
+    /// metrics, field by field.
     pub fn round(&mut self) -> Result<Metrics> {
         let t0 = Instant::now();
         let cfg = self.cfg.clone();
@@ -372,6 +375,10 @@ pub fn train(state: TrainerState, dir: &Path, progress: bool) -> Result<TrainerS
 
 /// As [`train`], but stops (with a checkpoint) after round `stop_at` if given, e.g. to
 /// split a long run across sessions; `--resume` continues it exactly.
+///
+/// Long because it is the run's outer loop: its files, the warm start, then per round
+/// the update, the in-training evaluation, progress and checkpoints, then the final
+/// evaluation.
 pub fn train_until(
     state: TrainerState,
     dir: &Path,

@@ -10,6 +10,7 @@
 use std::time::Duration;
 
 use super::id::plan_id;
+use super::place::origin_apart;
 use super::project::Placement;
 use super::request::{AltitudeDto, AnswerPart, PlanRequest, SituationDto};
 use crate::fields::FieldErrors;
@@ -181,9 +182,9 @@ impl PlanRequest {
         errors: &mut FieldErrors,
     ) -> Option<(Mission, Option<GeoOrigin>)> {
         let mut misplaced = |e: FieldErrors, under: &str| {
-            let (o, units): (Vec<_>, Vec<_>) = e.into_iter().partition(|f| f.field == "origin");
-            errors.extend(FieldErrors::from_iter(o));
-            errors.extend(FieldErrors::from_iter(units).under(under));
+            let (o, units) = origin_apart(e);
+            errors.extend(o);
+            errors.extend(units.under(under));
         };
         match (&self.situation, &self.state) {
             (Some(situation), None) => {

@@ -3,7 +3,8 @@
 //! times turned into whole steps. Errors name the field as the client wrote it.
 
 use super::request::{
-    AltitudeDto, MissionStateDto, SituationDto, UnitPosition, DEFAULT_ALTITUDE_M, MAX_ALTITUDE_M,
+    AltitudeDto, MissionStateDto, SituationDto, UavStateDto, UnitPosition, DEFAULT_ALTITUDE_M,
+    MAX_ALTITUDE_M,
 };
 use crate::fields::FieldErrors;
 use crate::geo::GeoOrigin;
@@ -23,6 +24,60 @@ fn whole_steps(t_s: f64, dt_s: f64) -> Result<u32, String> {
         ));
     }
     Ok(k as u32)
+}
+
+/// A placement's errors split into the default origin's (the field `origin`, when
+/// units in degrees are too near a pole for one) and the units' own: the one rule by
+/// which the first belongs to `origin` and the rest under the unit's path.
+pub fn origin_apart(e: FieldErrors) -> (FieldErrors, FieldErrors) {
+    let (o, units): (Vec<_>, Vec<_>) = e.into_iter().partition(|f| f.field == "origin");
+    (FieldErrors::from_iter(o), FieldErrors::from_iter(units))
+}
+
+impl UavStateDto {
+    /// This UAV's state now (its position filled in later), its fields checked under
+    /// `at` (`uavs[0]`): heading given one way only, and under flight limits heading
+    /// and speed given at all.
+    fn now(&self, at: &str, limited: bool, errors: &mut FieldErrors) -> UavNow {
+        let heading_rad = match (self.heading_compass_deg, self.heading_math_rad) {
+            (Some(_), Some(_)) => {
+                errors.push(
+                    format!("{at}.heading_compass_deg"),
+                    "give heading_compass_deg or heading_math_rad, not both",
+                );
+                0.0
+            }
+            (Some(c), None) => crate::sim::action::wrap_pi((90.0 - c).to_radians()),
+            (None, Some(r)) => r,
+            (None, None) => {
+                if limited {
+                    errors.push(
+                        format!("{at}.heading_compass_deg"),
+                        "a UAV under flight limits needs its heading \
+                         (heading_compass_deg or heading_math_rad; a lost one \
+                         the heading it last flew)",
+                    );
+                }
+                0.0
+            }
+        };
+        let speed_mps = self.speed_mps.unwrap_or_else(|| {
+            if limited {
+                errors.push(
+                    format!("{at}.speed_mps"),
+                    "a UAV under flight limits needs its speed (a lost one the \
+                     speed it last flew)",
+                );
+            }
+            0.0
+        });
+        UavNow {
+            pos: [0.0; 2],
+            heading_rad,
+            speed_mps,
+            alive: self.alive.unwrap_or(true),
+        }
+    }
 }
 
 impl MissionStateDto {
@@ -59,8 +114,8 @@ impl MissionStateDto {
             .positions()
             .to_map(origin, scenario.map_size_km)
             .map_err(|e| {
-                let (o, units): (Vec<_>, Vec<_>) = e.into_iter().partition(|f| f.field == "origin");
-                errors.extend(FieldErrors::from_iter(o));
+                let (o, units) = origin_apart(e);
+                errors.extend(o);
                 errors.extend(FieldErrors::from_iter(units.into_iter().map(|mut f| {
                     // `uavs[0]…` is `uavs[0].position…` here.
                     if let Some(end) = f.field.find(']') {
@@ -76,48 +131,7 @@ impl MissionStateDto {
             .unwrap_or(0);
         let limited = scenario.flight.is_some();
         let uavs: Vec<UavNow> = (self.uavs.iter().enumerate())
-            .map(|(i, u)| {
-                let f = format!("uavs[{i}]");
-                let alive = u.alive.unwrap_or(true);
-                let heading_rad = match (u.heading_compass_deg, u.heading_math_rad) {
-                    (Some(_), Some(_)) => {
-                        errors.push(
-                            format!("{f}.heading_compass_deg"),
-                            "give heading_compass_deg or heading_math_rad, not both",
-                        );
-                        0.0
-                    }
-                    (Some(c), None) => crate::sim::action::wrap_pi((90.0 - c).to_radians()),
-                    (None, Some(r)) => r,
-                    (None, None) => {
-                        if limited {
-                            errors.push(
-                                format!("{f}.heading_compass_deg"),
-                                "a UAV under flight limits needs its heading \
-                                 (heading_compass_deg or heading_math_rad; a lost one \
-                                 the heading it last flew)",
-                            );
-                        }
-                        0.0
-                    }
-                };
-                let speed_mps = u.speed_mps.unwrap_or_else(|| {
-                    if limited {
-                        errors.push(
-                            format!("{f}.speed_mps"),
-                            "a UAV under flight limits needs its speed (a lost one the \
-                             speed it last flew)",
-                        );
-                    }
-                    0.0
-                });
-                UavNow {
-                    pos: [0.0; 2],
-                    heading_rad,
-                    speed_mps,
-                    alive,
-                }
-            })
+            .map(|(i, u)| u.now(&format!("uavs[{i}]"), limited, &mut errors))
             .collect();
         let sams: Vec<SamNow> = (self.sams.iter().enumerate())
             .map(|(j, s)| SamNow {

@@ -129,6 +129,12 @@ struct Group {
     owners: Vec<(usize, usize)>,
 }
 
+/// The engine thread's loop: admit jobs, collect every active job's rows per model,
+/// one inference per model, hand each job its actions, retire the finished ones.
+///
+/// Long because that cycle is one batched step: its parts share the groups and the
+/// owners' row offsets, and the batching invariant (a row's actions do not depend on the
+/// batch) is easiest to check when the whole step reads in one place.
 fn run(rx: Receiver<Submitted>, cfg: EngineConfig, load: &AtomicUsize, stats: &Stats) {
     let mut active: Vec<Active> = Vec::new();
     let mut open = true;

@@ -6,9 +6,10 @@ use axum::http::{header, HeaderMap};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 
-use crate::api::ground::{uav_index, GroundMission};
+use crate::api::ground::{uav_index, Firmware, GroundMission};
 use crate::api::plan::{ModelRef, PlanRequest, PlanResponse, RobustnessDto};
 use crate::api::PlanGeoJson;
+use crate::geo::GeoOrigin;
 use crate::planner::search::Searched;
 use crate::render::{picture_title, plan_svg, PlannedBy};
 use crate::service::app::job::PlanJob;
@@ -158,84 +159,126 @@ pub async fn post_plan(
         robustness,
     } = plan_request(&state, &req, form).await?;
     let timing = server_timing(&searched);
-    match (form, job.plan.place.origin) {
-        // The geographic answers cost a geodesic solution per point (a GeoJSON answer
-        // about 4× its JSON one): built and serialised off the async threads.
+    let planned = Planned {
+        job,
+        searched,
+        robustness,
+    };
+    match (form, planned.job.plan.place.origin) {
         (AnswerForm::GeoJson, Some(origin)) => {
-            let body = planning::on_cpu(&state, move || {
-                serde_json::to_vec(&PlanGeoJson::new(
-                    &job.plan.mission,
-                    &searched.plan,
-                    origin,
-                    job.plan.place.start,
-                    &job.plan.plan_id,
-                ))
-            })
-            .await?
-            .map_err(|e| ApiError::Internal(e.to_string()))?;
-            Ok((
-                [
-                    (header::CONTENT_TYPE, form.media_type().to_string()),
-                    timing,
-                ],
-                body,
-            )
-                .into_response())
+            geojson_answer(&state, planned, origin, timing).await
         }
         (AnswerForm::Qgc | AnswerForm::Wpl, Some(origin)) => {
-            let i = uav_index(&job.plan.mission, uav.flatten().as_deref())
-                .map_err(ApiError::BadQuery)?;
-            let firmware = query.firmware.unwrap_or_default();
-            let (body, name) = planning::on_cpu(&state, move || {
-                let m = GroundMission::new(
-                    &job.plan.mission,
-                    &searched.plan,
-                    origin,
-                    &job.plan.place,
-                    i,
-                );
-                if form == AnswerForm::Qgc {
-                    serde_json::to_vec_pretty(&m.to_qgc(firmware))
-                        .map(|b| (b, m.file_name(&job.plan.plan_id, "plan")))
-                } else {
-                    Ok((
-                        m.to_wpl().into_bytes(),
-                        m.file_name(&job.plan.plan_id, "waypoints"),
-                    ))
-                }
-            })
-            .await?
-            .map_err(|e| ApiError::Internal(e.to_string()))?;
-            let disposition = format!("attachment; filename=\"{name}\"");
-            Ok((
-                [
-                    (header::CONTENT_TYPE, form.media_type().to_string()),
-                    (header::CONTENT_DISPOSITION, disposition),
-                    timing,
-                ],
-                body,
-            )
-                .into_response())
+            let which = GroundFile {
+                form,
+                uav: uav.flatten(),
+                firmware: query.firmware.unwrap_or_default(),
+            };
+            ground_answer(&state, planned, origin, which, timing).await
         }
         (AnswerForm::GeoJson | AnswerForm::Qgc | AnswerForm::Wpl, None) => {
             Err(ApiError::Internal("origin checked but missing".into()))
         }
-        _ => {
-            let mut answer = PlanResponse::without(
-                job.plan.plan_id.clone(),
-                &job.plan.mission,
-                ModelRef::of(&job.policy),
-                job.plan.deterministic(),
-                &searched,
-                &job.plan.place,
-                &job.plan.omit,
-            );
-            if let (Some(r), Some(u)) = (&robustness, &job.plan.uncertainty) {
-                answer.robustness = Some(RobustnessDto::new(r, u));
-            }
-            Ok(([timing], Json(answer)).into_response())
-        }
+        _ => Ok(([timing], Json(json_answer(planned))).into_response()),
     }
+}
+
+/// The plan as the JSON answer.
+fn json_answer(
+    Planned {
+        job,
+        searched,
+        robustness,
+    }: Planned,
+) -> PlanResponse {
+    let mut answer = PlanResponse::without(
+        job.plan.plan_id.clone(),
+        &job.plan.mission,
+        ModelRef::of(&job.policy),
+        job.plan.deterministic(),
+        &searched,
+        &job.plan.place,
+        &job.plan.omit,
+    );
+    if let (Some(r), Some(u)) = (&robustness, &job.plan.uncertainty) {
+        answer.robustness = Some(RobustnessDto::new(r, u));
+    }
+    answer
+}
+
+/// The plan as GeoJSON. The geographic answers cost a geodesic solution per point (a
+/// GeoJSON answer about 4× its JSON one): built and serialised off the async threads.
+async fn geojson_answer(
+    state: &AppState,
+    Planned { job, searched, .. }: Planned,
+    origin: GeoOrigin,
+    timing: (header::HeaderName, String),
+) -> Result<Response, ApiError> {
+    let body = planning::on_cpu(state, move || {
+        serde_json::to_vec(&PlanGeoJson::new(
+            &job.plan.mission,
+            &searched.plan,
+            origin,
+            job.plan.place.start,
+            &job.plan.plan_id,
+        ))
+    })
+    .await?
+    .map_err(|e| ApiError::Internal(e.to_string()))?;
+    let media = AnswerForm::GeoJson.media_type().to_string();
+    Ok(([(header::CONTENT_TYPE, media), timing], body).into_response())
+}
+
+/// Which ground-station file a request asks for.
+struct GroundFile {
+    /// `Qgc` or `Wpl`.
+    form: AnswerForm,
+    /// The UAV, by index or role (`None`: the first).
+    uav: Option<String>,
+    /// The QGroundControl plan's firmware.
+    firmware: Firmware,
+}
+
+/// One UAV's ground-station file, as an attachment, built off the async threads.
+async fn ground_answer(
+    state: &AppState,
+    Planned { job, searched, .. }: Planned,
+    origin: GeoOrigin,
+    which: GroundFile,
+    timing: (header::HeaderName, String),
+) -> Result<Response, ApiError> {
+    let i = uav_index(&job.plan.mission, which.uav.as_deref()).map_err(ApiError::BadQuery)?;
+    let form = which.form;
+    let (body, name) = planning::on_cpu(state, move || {
+        let m = GroundMission::new(
+            &job.plan.mission,
+            &searched.plan,
+            origin,
+            &job.plan.place,
+            i,
+        );
+        if form == AnswerForm::Qgc {
+            serde_json::to_vec_pretty(&m.to_qgc(which.firmware))
+                .map(|b| (b, m.file_name(&job.plan.plan_id, "plan")))
+        } else {
+            Ok((
+                m.to_wpl().into_bytes(),
+                m.file_name(&job.plan.plan_id, "waypoints"),
+            ))
+        }
+    })
+    .await?
+    .map_err(|e| ApiError::Internal(e.to_string()))?;
+    let disposition = format!("attachment; filename=\"{name}\"");
+    Ok((
+        [
+            (header::CONTENT_TYPE, form.media_type().to_string()),
+            (header::CONTENT_DISPOSITION, disposition),
+            timing,
+        ],
+        body,
+    )
+        .into_response())
 }
 
 /// Draw a mission plan.
