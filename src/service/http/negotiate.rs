@@ -63,12 +63,25 @@ pub enum PlanFormat {
     #[default]
     Json,
     /// The plan as a GeoJSON FeatureCollection (RFC 7946); needs `origin`.
-    Geojson,
+    #[serde(rename = "geojson")]
+    GeoJson,
     /// One UAV's QGroundControl `.plan` file; needs `origin` (or units in degrees).
     Qgc,
     /// One UAV's MAVLink waypoint file (`QGC WPL 110`, `.waypoints`); needs `origin`
     /// (or units in degrees).
     Wpl,
+}
+
+impl From<PlanFormat> for AnswerForm {
+    /// The one spelling of each choice: a `format` names the form it asks for.
+    fn from(f: PlanFormat) -> AnswerForm {
+        match f {
+            PlanFormat::Json => AnswerForm::Json,
+            PlanFormat::GeoJson => AnswerForm::GeoJson,
+            PlanFormat::Qgc => AnswerForm::Qgc,
+            PlanFormat::Wpl => AnswerForm::Wpl,
+        }
+    }
 }
 
 /// Query parameters of `POST /plan`.
@@ -92,10 +105,7 @@ pub struct PlanQuery {
 /// if it allows neither.
 pub fn plan_form(query: &PlanQuery, headers: &HeaderMap) -> Result<AnswerForm, ApiError> {
     match query.format {
-        Some(PlanFormat::Geojson) => Ok(AnswerForm::GeoJson),
-        Some(PlanFormat::Json) => Ok(AnswerForm::Json),
-        Some(PlanFormat::Qgc) => Ok(AnswerForm::Qgc),
-        Some(PlanFormat::Wpl) => Ok(AnswerForm::Wpl),
+        Some(f) => Ok(f.into()),
         None => choose(headers, &[AnswerForm::Json, AnswerForm::GeoJson]).ok_or(
             ApiError::NotAcceptable("application/json, application/geo+json"),
         ),
@@ -240,7 +250,7 @@ mod tests {
             assert_eq!(plan_form(&none, &with(accept)).ok(), want, "{accept}");
         }
         let geo = PlanQuery {
-            format: Some(PlanFormat::Geojson),
+            format: Some(PlanFormat::GeoJson),
             ..PlanQuery::default()
         };
         assert_eq!(
