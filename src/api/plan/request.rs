@@ -98,11 +98,13 @@ impl From<[f64; 2]> for UnitPosition {
 }))]
 pub struct MissionStateDto {
     /// Mission time now, s: a whole number of steps (`dt_s`, 4 s), below the step cap.
-    #[schema(example = 80.0, minimum = 0.0)]
+    #[schema(example = 80.0, minimum = 0.0, multiple_of = 4.0)]
     pub t_s: f64,
     /// Every UAV, in the scenario's order (lost ones too, with `alive: false`).
+    #[schema(min_items = 1)]
     pub uavs: Vec<UavStateDto>,
     /// Every SAM, in the scenario's order (destroyed ones too).
+    #[schema(min_items = 1)]
     pub sams: Vec<SamStateDto>,
 }
 
@@ -138,7 +140,7 @@ pub struct SamStateDto {
     pub alive: Option<bool>,
     /// Its re-engagement timer, s: it cannot fire for this long (a whole number of
     /// steps, at most the scenario's re-engagement time; default 0, ready).
-    #[schema(example = 0.0, minimum = 0.0)]
+    #[schema(example = 0.0, minimum = 0.0, multiple_of = 4.0)]
     pub cooldown_s: Option<f64>,
 }
 
@@ -148,8 +150,10 @@ pub struct SamStateDto {
 pub struct SituationDto {
     /// UAV start positions in the scenario's order (`fighter-jammer`: fighter, jammer;
     /// `fighter-decoy`: fighter, decoy), each in km or in latitude and longitude.
+    #[schema(min_items = 1)]
     pub uavs: Vec<UnitPosition>,
     /// SAM positions, each in km or in latitude and longitude.
+    #[schema(min_items = 1)]
     pub sams: Vec<UnitPosition>,
 }
 
@@ -211,7 +215,7 @@ pub const MAX_ALTITUDE_M: f64 = 20_000.0;
 }))]
 pub struct PlanRequest {
     /// Scenario name; may be omitted when `model` is given.
-    #[schema(example = "fighter-jammer")]
+    #[schema(example = "fighter-jammer", pattern = "^fighter-(jammer|decoy)(-fixed-wing)?$")]
     pub scenario: Option<String>,
     /// Model name; default: the default model of the scenario.
     #[schema(example = "fighter-jammer")]
@@ -238,7 +242,7 @@ pub struct PlanRequest {
     /// The mission's start, RFC 3339 (e.g. `2026-12-14T09:30:00Z`): with it, every
     /// time in the answer is absolute too (`time`, UTC), and GeoJSON features carry
     /// RFC 3339 times.
-    #[schema(example = "2026-12-14T09:30:00Z")]
+    #[schema(example = "2026-12-14T09:30:00Z", format = DateTime)]
     pub start_time: Option<String>,
     /// Altitude of each UAV in the ground-station files and waypoints, m above its
     /// start: one number, or one per UAV (default 1000; at most 20 000).
