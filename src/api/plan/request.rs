@@ -215,7 +215,10 @@ pub const MAX_ALTITUDE_M: f64 = 20_000.0;
 }))]
 pub struct PlanRequest {
     /// Scenario name; may be omitted when `model` is given.
-    #[schema(example = "fighter-jammer", pattern = "^fighter-(jammer|decoy)(-fixed-wing)?$")]
+    #[schema(
+        example = "fighter-jammer",
+        pattern = "^fighter-(jammer|decoy)(-fixed-wing)?$"
+    )]
     pub scenario: Option<String>,
     /// Model name; default: the default model of the scenario.
     #[schema(example = "fighter-jammer")]
