@@ -84,7 +84,7 @@ pub(super) enum Stage {
 
 /// A planning job as a state machine: the deterministic (or sampled) rollout, the
 /// searches the mode asks for, the winner flown again, and the robustness estimate;
-/// every rollout's rows go out through [`Stepper::next_rows`], so one driver or the
+/// every rollout's rows go out through [`Stepper::next_rows`](crate::planner::step::Stepper::next_rows), so one driver or the
 /// service's engine answers them, batched with other jobs'.
 pub struct SearchJob {
     pub(super) mission: Mission,
