@@ -116,15 +116,11 @@ pub struct DecisionDto {
     pub commands: Vec<CommandDto>,
 }
 
-/// A point of a track.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct TrackPoint {
-    /// Time, s.
-    pub t_s: f64,
-    /// East, km.
-    pub x_km: f64,
-    /// North, km.
-    pub y_km: f64,
+/// A point of a plan placed on the Earth and the clock: latitude and longitude when the
+/// plan has an origin, the clock time when the request gave a `start_time`. Flattened
+/// into every point that has them (track points, waypoints, events).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Placed {
     /// Latitude, degrees, when the plan has an origin.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lat_deg: Option<f64>,
@@ -134,6 +130,20 @@ pub struct TrackPoint {
     /// The same time on the clock (RFC 3339, UTC), when the request gave a `start_time`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time: Option<String>,
+}
+
+/// A point of a track.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct TrackPoint {
+    /// Time, s.
+    pub t_s: f64,
+    /// East, km.
+    pub x_km: f64,
+    /// North, km.
+    pub y_km: f64,
+    /// Where it is on the Earth and when on the clock, when the request placed the plan.
+    #[serde(flatten)]
+    pub placed: Placed,
 }
 
 /// A UAV's trajectory, one point per step while alive.
@@ -159,15 +169,9 @@ pub struct Waypoint {
     pub y_km: f64,
     /// Speed on the leg that ends here, m/s; for the start, the first leg's.
     pub speed_mps: f64,
-    /// Latitude, degrees, when the plan has an origin.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lat_deg: Option<f64>,
-    /// Longitude, degrees, when the plan has an origin.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lon_deg: Option<f64>,
-    /// The same time on the clock (RFC 3339, UTC), when the request gave a `start_time`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub time: Option<String>,
+    /// Where it is on the Earth and when on the clock, when the request placed the plan.
+    #[serde(flatten)]
+    pub placed: Placed,
 }
 
 /// A UAV's route simplified to turn points.
@@ -217,15 +221,10 @@ pub struct EventDto {
     pub x_km: f64,
     /// Where it happened, north, km.
     pub y_km: f64,
-    /// Where it happened, latitude (degrees), when the request gave an `origin`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lat_deg: Option<f64>,
-    /// Where it happened, longitude (degrees), when the request gave an `origin`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lon_deg: Option<f64>,
-    /// The same time on the clock (RFC 3339, UTC), when the request gave a `start_time`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub time: Option<String>,
+    /// Where it happened on the Earth and when on the clock, when the request placed
+    /// the plan.
+    #[serde(flatten)]
+    pub placed: Placed,
 }
 
 /// A planned mission.

@@ -20,8 +20,8 @@ pub mod project;
 pub mod request;
 
 pub use answer::{
-    CommandDto, DecisionDto, EstimateDto, EventDto, ModelRef, Name, OutcomeDto, PlanResponse,
-    RobustnessDto, RouteDto, SearchDto, TrackDto, TrackPoint, Waypoint, WinnerDto,
+    CommandDto, DecisionDto, EstimateDto, EventDto, ModelRef, Name, OutcomeDto, Placed,
+    PlanResponse, RobustnessDto, RouteDto, SearchDto, TrackDto, TrackPoint, Waypoint, WinnerDto,
     PLAN_SCHEMA_VERSION,
 };
 pub use check::{CheckedPlan, Limits, ModelFacts};

@@ -2,7 +2,7 @@
 //! happened, waypoints, placed on the Earth and the clock by a [`Placement`].
 
 use super::answer::{
-    CommandDto, DecisionDto, EventDto, ModelRef, Name, PlanResponse, RouteDto, TrackDto,
+    CommandDto, DecisionDto, EventDto, ModelRef, Name, Placed, PlanResponse, RouteDto, TrackDto,
     TrackPoint, Waypoint, PLAN_SCHEMA_VERSION,
 };
 use super::request::{AnswerPart, DEFAULT_ALTITUDE_M};
@@ -33,6 +33,17 @@ impl Placement {
                 (Some(lat), Some(lon))
             }
             None => (None, None),
+        }
+    }
+
+    /// Where map point `p` is on the Earth and mission time `t_s` on the clock, as far
+    /// as the plan is placed.
+    pub fn placed(&self, p: [f64; 2], t_s: f64) -> Placed {
+        let (lat_deg, lon_deg) = self.lat_lon(p);
+        Placed {
+            lat_deg,
+            lon_deg,
+            time: self.time(t_s),
         }
     }
 
@@ -161,16 +172,11 @@ fn trajectory(plan: &Plan, roles: &Roles, place: &Placement) -> Vec<TrackDto> {
             points: t
                 .iter()
                 .enumerate()
-                .map(|(k, p)| {
-                    let (lat_deg, lon_deg) = place.lat_lon(*p);
-                    TrackPoint {
-                        t_s: plan.time_at(k),
-                        x_km: p[0],
-                        y_km: p[1],
-                        lat_deg,
-                        lon_deg,
-                        time: place.time(plan.time_at(k)),
-                    }
+                .map(|(k, p)| TrackPoint {
+                    t_s: plan.time_at(k),
+                    x_km: p[0],
+                    y_km: p[1],
+                    placed: place.placed(*p, plan.time_at(k)),
                 })
                 .collect(),
         })
@@ -182,7 +188,6 @@ fn events(mission: &Mission, plan: &Plan, place: &Placement) -> Vec<EventDto> {
         .iter()
         .map(|e| {
             let p = event_position(mission, plan, e);
-            let (lat_deg, lon_deg) = place.lat_lon(p);
             EventDto {
                 step: e.step,
                 t_s: e.time_s,
@@ -194,9 +199,7 @@ fn events(mission: &Mission, plan: &Plan, place: &Placement) -> Vec<EventDto> {
                 uav: e.kind.uav(),
                 x_km: p[0],
                 y_km: p[1],
-                lat_deg,
-                lon_deg,
-                time: place.time(e.time_s),
+                placed: place.placed(p, e.time_s),
             }
         })
         .collect()
@@ -212,17 +215,12 @@ fn routes(plan: &Plan, roles: &Roles, place: &Placement) -> Vec<RouteDto> {
             fidelity_m: ROUTE_FIDELITY_M,
             waypoints: waypoints(plan, i)
                 .into_iter()
-                .map(|w| {
-                    let (lat_deg, lon_deg) = place.lat_lon(w.pos_km);
-                    Waypoint {
-                        t_s: w.t_s,
-                        x_km: w.pos_km[0],
-                        y_km: w.pos_km[1],
-                        speed_mps: w.speed_mps,
-                        lat_deg,
-                        lon_deg,
-                        time: place.time(w.t_s),
-                    }
+                .map(|w| Waypoint {
+                    t_s: w.t_s,
+                    x_km: w.pos_km[0],
+                    y_km: w.pos_km[1],
+                    speed_mps: w.speed_mps,
+                    placed: place.placed(w.pos_km, w.t_s),
                 })
                 .collect(),
         })
