@@ -208,7 +208,7 @@ fn search(c: &mut Criterion) {
 fn engine(c: &mut Criterion) {
     use sead_planner::planner::search::{Actions, JobExtras, SearchJob, SearchOptions};
     use sead_planner::planner::Cancel;
-    use sead_planner::service::compute::engine::{Engine, EngineConfig};
+    use sead_planner::service::compute::batch_engine::{Engine, EngineConfig};
     use sead_planner::sim::{Mission, Situation};
     use std::sync::Arc;
     let env = ort_env();

@@ -186,8 +186,8 @@ impl Application {
             registry.insert(policy).map_err(anyhow::Error::msg)?;
         }
         let stats = Arc::new(crate::service::compute::stats::Stats::default());
-        let engine = crate::service::compute::engine::Engine::start(
-            crate::service::compute::engine::EngineConfig {
+        let engine = crate::service::compute::batch_engine::Engine::start(
+            crate::service::compute::batch_engine::EngineConfig {
                 threads: workers,
                 max_batch: cfg.max_batch.max(1),
                 batch_wait: Duration::from_micros(cfg.batch_wait_us),

@@ -1,5 +1,5 @@
 //! The application layer between the handlers and the planner. A planning job is
-//! admitted (503 beyond `max_in_flight`), handed to the engine ([`crate::service::compute::engine`]),
+//! admitted (503 beyond `max_in_flight`), handed to the engine ([`crate::service::compute::batch_engine`]),
 //! which steps it with every other job in flight, and its plan counted in the metrics;
 //! other CPU work (pictures) runs on tokio's blocking pool under the admission and
 //! worker limits. CPU work never runs on the async threads.

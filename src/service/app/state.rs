@@ -34,7 +34,7 @@ pub struct AppState {
     /// This service's own counts (the Prometheus metrics are process-wide).
     pub stats: Arc<Stats>,
     /// The planning engine: every plan's rollouts, batched across requests.
-    pub engine: Arc<crate::service::compute::engine::Engine>,
+    pub engine: Arc<crate::service::compute::batch_engine::Engine>,
 }
 
 impl AppState {

@@ -3,7 +3,7 @@
 //! they keep. Nothing here knows HTTP.
 //!
 //! * [`stats`] — this instance's counts of plans completed and cancelled.
-//! * [`engine`] — the engine.
+//! * [`batch_engine`] — the engine (named apart from `sim::engine`, the simulator's).
 
-pub mod engine;
+pub mod batch_engine;
 pub mod stats;
