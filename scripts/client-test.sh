@@ -10,8 +10,9 @@ py="$(scripts/setup-python.sh)"
 bin="$(dirname "$py")"
 SEAD_ORT_LIB="$(scripts/fetch-onnxruntime.sh)"
 export SEAD_ORT_LIB
+# The generated Python package (serve_bg's EXIT trap, set below, stops the server; this
+# folder is removed at the end).
 out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
 
 echo "-- generating the clients from openapi/openapi.json"
 (cd tests/clients && npm ci --no-audit --no-fund --silent)
@@ -32,4 +33,5 @@ export BASE_URL="http://127.0.0.1:$port" TOKEN
 echo "-- planning through each client"
 (cd tests/clients && node build/plan.js)
 "$py" tests/clients/plan_client.py "$out"
+rm -rf "$out"
 echo "client-test ok"
