@@ -16,8 +16,9 @@ bin="${SEAD_BIN:-./target/debug/sead-planner}"
 port=$(free_port)
 log=/tmp/sead-soak-server.log
 # The descriptor limit of the report; the connection cap follows it.
+header_timeout=2
 SEAD_LOG_FORMAT=human prlimit --nofile=512:512 "$bin" serve --addr "127.0.0.1:$port" --drain-s 2 \
-  --header-timeout-s 2 --idle-timeout-s 5 --max-in-flight 64 >"$log" 2>&1 &
+  --header-timeout-s "$header_timeout" --idle-timeout-s 5 --max-in-flight 64 >"$log" 2>&1 &
 server=$!
 trap 'kill $server 2>/dev/null || true' EXIT
 for _ in $(seq 100); do
@@ -25,7 +26,7 @@ for _ in $(seq 100); do
   sleep 0.2
 done
 set +e
-timeout 120 python3 scripts/soak.py "$port" "$server" "$log"
+timeout 120 python3 scripts/soak.py "$port" "$server" "$log" "$header_timeout"
 status=$?
 wait "$server"
 code=$?

@@ -30,8 +30,8 @@ PORT = int(sys.argv[1])
 PID = int(sys.argv[2])
 LOG = sys.argv[3]
 HOST = "127.0.0.1"
-# The server's --header-timeout-s in soak-test.sh.
-HEADER_TIMEOUT_S = 2.0
+# The server's --header-timeout-s, passed by soak-test.sh.
+HEADER_TIMEOUT_S = float(sys.argv[4])
 PLAN = json.dumps({
     "scenario": "fighter-jammer",
     "situation": {"uavs": [{"x_km": 40, "y_km": 40}, {"x_km": 30, "y_km": 30}],
