@@ -176,8 +176,11 @@ fn search(c: &mut Criterion) {
         });
     }
     // The first start of the trainer's evaluation set that the shipped model fails.
-    let failing = sead_planner::eval::eval_sets(&sc, 1000, sead_planner::eval::TRAINING_EVAL_SEED)
-        [1]
+    let failing = sead_planner::evaluation::eval_sets(
+        &sc,
+        1000,
+        sead_planner::evaluation::TRAINING_EVAL_SEED,
+    )[1]
     .situations
     .iter()
     .map(|s| Mission::new(sc.clone(), s.clone()).unwrap())

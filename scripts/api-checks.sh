@@ -25,5 +25,12 @@ serve_bg ./target/debug/sead-planner "$port" /tmp/sead-schemathesis-server.log -
 # positive_data_acceptance is excluded: a schema-valid situation can still be invalid
 # (a UAV inside a SAM's range at t = 0, the wrong unit count for the scenario), which
 # JSON Schema cannot express; the API answers those with the documented 422.
-timeout 600 "$bin/schemathesis" run openapi/openapi.json --url "http://127.0.0.1:$port" \
-  --max-examples 50 --workers 1 --seed 1 --exclude-checks positive_data_acceptance
+# 100 examples per operation: fuzzed plan requests that the schema allows are still
+# refused 40-70 % of the time for the reasons above, and with 50 an unlucky seed drew
+# no accepted one, which schemathesis reports as a schema mismatch.
+# No example database: with the examples an earlier run left in .hypothesis/, a run on a
+# developer's tree drew other requests than CI's fresh clone (and once warned where CI
+# does not); every run is now the same run.
+timeout 600 "$bin/schemathesis" --config-file scripts/schemathesis.toml run openapi/openapi.json --url "http://127.0.0.1:$port" \
+  --max-examples 100 --workers 1 --seed 1 --exclude-checks positive_data_acceptance \
+  --generation-database none

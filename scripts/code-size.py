@@ -6,6 +6,10 @@ not counted) or a function over 80 lines whose doc comment does not say why it i
 long (a line saying "long because", "long on purpose" or "kept whole", any case). Generated files are those whose
 first lines say so (`@generated`, "generated from").
 
+Also fails on a module name (a file's stem or a folder's name) used twice in `src/`
+unless `SHARED_NAMES` lists it with the one resource both serve: a name says what a file
+does, so two files doing different jobs get different names.
+
 Usage: scripts/code-size.py [--root src]
 """
 import argparse
@@ -15,6 +19,12 @@ import sys
 
 FILE_MAX = 500
 FN_MAX = 80
+# Module names used twice on purpose: one resource or job, in two layers.
+SHARED_NAMES = {
+    "plan": "POST /plan: its wire types (api/plan/) and its handler (routes/plan.rs)",
+    "scenarios": "GET /scenarios: its wire types (api/) and its handler (routes/)",
+    "train": "the trainer (train/) and the command that runs it (cli/train.rs)",
+}
 FN = re.compile(r"^(\s*)(?:pub(?:\([^)]*\))?\s+)?(?:async\s+|const\s+|unsafe\s+)*fn\s+(\w+)")
 
 
@@ -90,7 +100,11 @@ def main():
     ap.add_argument("--root", default=os.path.join(os.path.dirname(__file__), "..", "src"))
     args = ap.parse_args()
     bad = []
-    for dirpath, _, names in os.walk(os.path.normpath(args.root)):
+    seen = {}
+    for dirpath, dirs, names in os.walk(os.path.normpath(args.root)):
+        rust_dirs = [d for d in dirs if any(f.endswith(".rs") for _, _, fs in os.walk(os.path.join(dirpath, d)) for f in fs)]
+        for n in rust_dirs + [n for n in names if n.endswith(".rs") and n not in ("mod.rs", "lib.rs", "main.rs")]:
+            seen.setdefault(n.removesuffix(".rs"), []).append(os.path.join(dirpath, n))
         for n in sorted(names):
             if not n.endswith(".rs"):
                 continue
@@ -106,6 +120,9 @@ def main():
                 if length > FN_MAX and not re.search(r"long because|long on purpose|kept whole", doc, re.I):
                     bad.append(f"{path}:{at}: fn {name} is {length} lines (over {FN_MAX}) "
                                "and its doc does not say why")
+    for name, paths in sorted(seen.items()):
+        if len(paths) > 1 and name not in SHARED_NAMES:
+            bad.append(f"module name `{name}` used {len(paths)} times: {', '.join(sorted(paths))}")
     for b in bad:
         print(b)
     print(f"code-size: {len(bad)} problems")

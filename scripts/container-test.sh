@@ -11,7 +11,11 @@
 #    binary's own `simulate --json`, a PNG equal to the golden picture, the HEALTHCHECK
 #    healthy with the default settings and with another listen address, a non-root
 #    user that cannot write to its program or model folders, and a SIGTERM during a
-#    plan that lets it finish and exits 0 within the drain time plus 1 s.
+#    plan that lets it finish and exits 0 within the drain plus the request timeout;
+#    ONNX Runtime writes nothing under the home;
+#  - the Kubernetes manifests of deploy/kubernetes/ validate (kubernetes-validate,
+#    strict), and their Deployment runs under `podman kube play` on this image, with
+#    its read-only root filesystem: ready on the health listener, and planning.
 # Cleans up its containers and images; stops by itself. Needs root (CI runs as root).
 # Usage: scripts/container-test.sh
 set -euo pipefail
@@ -20,11 +24,15 @@ cd "$root"
 
 fail() { echo "container-test: FAILED: $*" >&2; exit 1; }
 
-if ! command -v podman >/dev/null || ! command -v mmdebstrap >/dev/null || ! command -v runc >/dev/null; then
-  [ "$(id -u)" = 0 ] || fail "needs podman, runc and mmdebstrap (sudo apt-get install podman runc mmdebstrap uidmap)"
+# catatonit: the pause process of the pods `podman kube play` makes.
+missing=""
+for tool in podman mmdebstrap runc; do command -v "$tool" >/dev/null || missing=1; done
+command -v catatonit >/dev/null || [ -x /usr/libexec/podman/catatonit ] || missing=1
+if [ -n "$missing" ]; then
+  [ "$(id -u)" = 0 ] || fail "needs podman, runc, mmdebstrap and catatonit (sudo apt-get install podman runc mmdebstrap uidmap catatonit)"
   apt-get update -qq
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-    podman runc mmdebstrap uidmap >/dev/null
+    podman runc mmdebstrap uidmap catatonit >/dev/null
 fi
 # runc: crun refuses this machine's hybrid cgroups. Rlimits above the defaults need
 # CAP_SYS_RESOURCE, which the session lacks; netavark's networks need iptables.
@@ -33,7 +41,9 @@ limits=(--ulimit nofile=4096:4096 --ulimit nproc=4096:4096)
 run_id="sead-ct-$$"
 image="localhost/sead-planner:$run_id"
 ctx=$(mktemp -d)
+kube_yaml="$ctx/kube.yaml"
 cleanup() {
+  [ -s "$kube_yaml" ] && "${pm[@]}" kube down "$kube_yaml" >/dev/null 2>&1 || true
   "${pm[@]}" rm -f -t 0 "$run_id-main" "$run_id-default" >/dev/null 2>&1 || true
   "${pm[@]}" rmi -f "$image" >/dev/null 2>&1 || true
   [ -n "${base_image:-}" ] && "${pm[@]}" rmi -f "$base_image" >/dev/null 2>&1 || true
@@ -234,4 +244,75 @@ if took < drain:
 if took > bound:
     sys.exit(f"container-test: FAILED: exit {took:.1f} s after SIGTERM, more than drain + request timeout ({bound:g} s)")
 PY
+echo "== ONNX Runtime writes nothing under the home (its telemetry is off)"
+written=$("${pm[@]}" run --rm --network none --no-healthcheck "${limits[@]}" -e HOME=/tmp --entrypoint /bin/sh "$image" \
+  -c '/app/sead-planner check-model /app/models/fighter-jammer.onnx >/dev/null && find /tmp -mindepth 1') \
+  || fail "check-model failed in the image"
+[ -z "$written" ] || fail "ONNX Runtime wrote under the home: $written"
+echo "   nothing under HOME=/tmp after loading a model"
+
+echo "== Kubernetes manifests: validated, and the Deployment run with podman kube play"
+py=$(scripts/setup-python.sh)
+"$(dirname "$py")/kubernetes-validate" --strict --quiet deploy/kubernetes/{deployment,service,hpa,pdb}.yaml \
+  || fail "the manifests of deploy/kubernetes/ do not validate"
+echo "   deployment, service, hpa, pdb: valid (kubernetes-validate --strict)"
+kport=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+hport=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+# The Deployment as written, on this image, one replica, on the host's network (the
+# only one podman has here) with loopback addresses on free ports.
+"$py" - "$image" "$kport" "$hport" "$kube_yaml" <<'PY'
+import sys, yaml
+image, port, hport, out = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+d = yaml.safe_load(open("deploy/kubernetes/deployment.yaml"))
+d["spec"]["replicas"] = 1
+spec = d["spec"]["template"]["spec"]
+spec["hostNetwork"] = True
+c = spec["containers"][0]
+sc = c["securityContext"]
+assert sc["readOnlyRootFilesystem"] is True and spec["securityContext"]["runAsNonRoot"] is True, "the manifest must keep its read-only root and non-root user"
+c["image"] = image
+c["env"] = [e for e in c["env"] if e["name"] != "SEAD_HEALTH_ADDR"] + [
+    {"name": "SEAD_ADDR", "value": f"127.0.0.1:{port}"},
+    {"name": "SEAD_HEALTH_ADDR", "value": f"127.0.0.1:{hport}"},
+]
+# Host networking: no port mappings (podman refuses them there).
+c.pop("ports", None)
+for probe in ("startupProbe", "readinessProbe", "livenessProbe"):
+    c.pop(probe, None)  # run by hand below: podman's scheduled probes need systemd
+yaml.safe_dump(d, open(out, "w"))
+PY
+# The pod's containers (its pause container too) take podman's own limits, which must
+# not exceed what the session may set without CAP_SYS_RESOURCE.
+prlimit --nofile=4096:4096 --nproc=4096:4096 "${pm[@]}" kube play "$kube_yaml" \
+  2> >(grep -v 'systemd connection' >&2) >/dev/null \
+  || fail "podman kube play of deploy/kubernetes/deployment.yaml failed"
+ready=""
+for _ in $(seq 600); do
+  if "$bin" healthcheck --url "http://127.0.0.1:$hport/readyz" 2>/dev/null; then ready=1; break; fi
+  sleep 0.1
+done
+pod_ctr=$("${pm[@]}" ps --filter "label=app.kubernetes.io/name=sead-planner" --format '{{.Names}}' | grep -v infra | head -1)
+if [ -z "$ready" ]; then
+  [ -n "$pod_ctr" ] && "${pm[@]}" logs "$pod_ctr" 2>&1 | tail -5 >&2
+  fail "the pod of deploy/kubernetes/deployment.yaml did not become ready on its health port"
+fi
+[ "$("${pm[@]}" inspect --format '{{.HostConfig.ReadonlyRootfs}}' "$pod_ctr")" = "true" ] \
+  || fail "the pod's container does not run with a read-only root"
+python3 - "$kport" "$hport" <<'PY'
+import json, sys, urllib.request
+port, hport = sys.argv[1], sys.argv[2]
+sit = {"uavs": [{"x_km": 40.0, "y_km": 40.0}, {"x_km": 30.0, "y_km": 30.0}], "sams": [{"x_km": 80.0, "y_km": 80.0}]}
+req = urllib.request.Request(f"http://127.0.0.1:{port}/plan", data=json.dumps({"scenario": "fighter-jammer", "situation": sit}).encode(),
+                             headers={"Content-Type": "application/json"})
+with urllib.request.urlopen(req, timeout=10) as r:
+    plan = json.loads(r.read())
+if plan["outcome"]["status"] != "success":
+    sys.exit(f"container-test: FAILED: the pod's plan is {plan['outcome']}")
+with urllib.request.urlopen(f"http://127.0.0.1:{hport}/healthz", timeout=5) as r:
+    assert r.status == 200
+print(f"   pod ready on its health port {hport} with a read-only root; planned {plan['plan_id']} on {port}")
+PY
+"${pm[@]}" kube down "$kube_yaml" >/dev/null 2>&1 || fail "podman kube down failed"
+: >"$kube_yaml"
+
 echo "== container test ok ($(( $(date +%s) - t_start )) s)"

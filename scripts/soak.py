@@ -7,9 +7,13 @@ started with a 512 file-descriptor limit:
   3. method flood: requests with random 1,000-character methods;
   4. slowloris: 600 connections (more than the descriptor limit) that send half a
      request head and stall, while a probe times a normal plan and /readyz;
-  5. SIGTERM under load: new-connection requests keep coming through the drain.
+  5. slow bodies: 600 connections that send a whole head with Content-Length: 60000,
+     then a byte a second, while /healthz is probed on the main port and on the
+     health listener (--health-addr);
+  6. SIGTERM under load: new-connection requests keep coming through the drain.
 Asserts: no 5xx anywhere; resident memory grows < 20 MB after the warm-up; every probe
-during the slowloris is answered within 100 ms; every request whose connection was
+during the slowloris is answered within half the header timeout; every /healthz probe
+during the slow bodies is answered within half the body timeout, on both listeners; every request whose connection was
 accepted before the listener closed is answered; the server exits with code 0.
 Prints the figures docs/benchmarks.md quotes.
 """
@@ -32,6 +36,10 @@ LOG = sys.argv[3]
 HOST = "127.0.0.1"
 # The server's --header-timeout-s, passed by soak-test.sh.
 HEADER_TIMEOUT_S = float(sys.argv[4])
+# The health listener's port (--health-addr) and the --body-timeout-s, passed by
+# soak-test.sh.
+HEALTH_PORT = int(sys.argv[5])
+BODY_TIMEOUT_S = float(sys.argv[6])
 PLAN = json.dumps({
     "scenario": "fighter-jammer",
     "situation": {"uavs": [{"x_km": 40, "y_km": 40}, {"x_km": 30, "y_km": 30}],
@@ -69,10 +77,10 @@ def rss_kb():
     return -1
 
 
-def request(method, path, body=None, headers=None, timeout=10):
+def request(method, path, body=None, headers=None, timeout=10, port=None):
     """One request on a new connection; returns (status, seconds) or raises."""
     t0 = time.perf_counter()
-    c = http.client.HTTPConnection(HOST, PORT, timeout=timeout)
+    c = http.client.HTTPConnection(HOST, port or PORT, timeout=timeout)
     try:
         h = {"Content-Type": "application/json", "Connection": "close"}
         h.update(headers or {})
@@ -216,6 +224,55 @@ def main():
     print(f"   RSS: {rss0 / 1024:.1f} MB after warm-up, {rss1 / 1024:.1f} MB now ({growth:+.1f} MB)")
     if growth > 20:
         fail(f"RSS grew {growth:.1f} MB")
+
+    print("== slow bodies: 600 connections sending a body a byte a second, /healthz timed on both listeners (10 s)")
+    head = (b"POST /plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+            b"Content-Length: 60000\r\n\r\n{")
+
+    def slow_body():
+        s = socket.create_connection((HOST, PORT), timeout=5)
+        s.sendall(head)
+        return s
+    hogs = []
+    for _ in range(600):
+        try:
+            hogs.append(slow_body())
+        except OSError:
+            note("slow-body connect failed")
+    probes = {"main": [], "health": []}
+    t_end = time.time() + 10
+    while time.time() < t_end:
+        t_round = time.time()
+        for name, port in (("main", PORT), ("health", HEALTH_PORT)):
+            try:
+                status, dt = request("GET", "/healthz", timeout=2, port=port)
+                note(f"slow-body probe {name} {status}")
+                probes[name].append(dt if status == 200 else float("inf"))
+            except OSError as e:
+                fail(f"/healthz on the {name} listener during the slow bodies: {e!r}")
+                probes[name].append(float("inf"))
+        # A byte a second on each; reopen what the server closed (408 or evicted).
+        for i, s in enumerate(hogs):
+            try:
+                s.send(b" ")
+            except OSError:
+                s.close()
+                try:
+                    hogs[i] = slow_body()
+                except OSError:
+                    pass
+        time.sleep(max(0.0, 1.0 - (time.time() - t_round)))
+    for s in hogs:
+        s.close()
+    for name, times in probes.items():
+        worst = max(times) * 1000
+        print(f"   /healthz on the {name} listener: {len(times)} probes, max {worst:.1f} ms")
+        # What the design promises is that the slow bodies cannot make a probe wait:
+        # one that queued behind them would wait for their body timeout. How fast the
+        # probes are on a loaded 2-core machine is reported above, not asserted.
+        if worst > 1000 * BODY_TIMEOUT_S / 2:
+            fail(f"a /healthz probe on the {name} listener took {worst:.0f} ms during the slow bodies "
+                 f"(> half the {BODY_TIMEOUT_S:g} s body timeout: it queued behind them)")
 
     print("== SIGTERM under load: requests through the drain")
     answered = [0]

@@ -8,4 +8,6 @@ cd "$root"
 SEAD_ORT_LIB="$(scripts/fetch-onnxruntime.sh)"
 SEAD_PYTHON="$(scripts/setup-python.sh)"
 export SEAD_ORT_LIB SEAD_PYTHON
+# ONNX Runtime writes nothing under the home and sends nothing (see policy::runtime).
+export ORT_DISABLE_TELEMETRY=1
 cargo test --locked "$@"

@@ -145,6 +145,14 @@ impl StartTime {
     /// Parses an RFC 3339 date-time (`2026-12-14T09:30:00Z`, `…+01:00`), held in UTC,
     /// between the years 0001 and [`StartTime::LAST_YEAR`].
     pub fn parse(s: &str) -> Result<StartTime, String> {
+        // RFC 3339 allows a leap second (`23:59:60Z`); the mission's clock, as every
+        // clock the outputs are read with, does not count them, and the parser would
+        // read it as 23:59:59.999999999. Refused, so that no time is silently wrong.
+        if s.get(17..19) == Some("60") && s.as_bytes().get(16) == Some(&b':') {
+            return Err(format!(
+                "{s} is a leap second, which the mission's clock does not count: start a second earlier or later"
+            ));
+        }
         let t = time::OffsetDateTime::parse(s, &time::format_description::well_known::Rfc3339)
             .map_err(|e| {
                 format!("must be an RFC 3339 date-time such as 2026-12-14T09:30:00Z ({e})")

@@ -13,7 +13,7 @@
 //!   randomisation, scripted tactics, vectorised environments. No I/O.
 //! * [`policy`] — the policy contract: the actor-critic network, its ONNX export and
 //!   the ONNX Runtime loader that checks a model before serving it.
-//! * [`eval`] — the evaluation protocol: held-out sets, success rates, breakdowns.
+//! * [`evaluation`] — the evaluation protocol: held-out sets, success rates, breakdowns.
 //! * [`train`] — (feature `train`) PPO, A2C and TRPO trainers.
 //! * [`planner`] — rolls a controller forward from a mission into a plan; the plan's
 //!   geometry (rings, event positions, waypoints).
@@ -26,7 +26,7 @@
 
 pub mod api;
 pub mod cli;
-pub mod eval;
+pub mod evaluation;
 pub mod fields;
 pub mod geo;
 pub mod planner;

@@ -17,6 +17,10 @@ fn main() -> std::process::ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // ONNX Runtime's own telemetry (on by default in its Linux builds since 1.29): a
+    // device id and an event queue under ~/.cache/Microsoft, uploaded when a network
+    // is there. Nothing leaves this process but its answers: off before any thread.
+    sead_planner::policy::runtime::disable_ort_telemetry();
     let cli = sead_planner::cli::Cli::parse();
     sead_planner::cli::init_tracing(cli.log_format);
     match sead_planner::cli::run(cli) {

@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::antimeridian::{split_line, split_ring};
 use super::plan::{GeoOriginDto, OutcomeDto};
 use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::geometry::{destroyed_sams, event_position, rings};
@@ -103,6 +104,18 @@ pub enum Geometry {
         #[schema(value_type = Vec<Vec<Vec<f64>>>)]
         coordinates: Vec<Vec<Position>>,
     },
+    /// A line cut at the antimeridian (RFC 7946 §3.1.9): its parts, each on one side.
+    MultiLineString {
+        /// `[[[lon, lat], …], …]`.
+        #[schema(value_type = Vec<Vec<Vec<f64>>>)]
+        coordinates: Vec<Vec<Position>>,
+    },
+    /// A ring cut at the antimeridian: one polygon per side.
+    MultiPolygon {
+        /// `[[[[lon, lat], …]], …]`.
+        #[schema(value_type = Vec<Vec<Vec<Vec<f64>>>>)]
+        coordinates: Vec<Vec<Vec<Position>>>,
+    },
 }
 
 /// What a feature is.
@@ -115,7 +128,8 @@ pub enum Properties {
         uav: usize,
         /// Its role.
         role: String,
-        /// The mission time of every vertex, s.
+        /// The mission time of every vertex, s (of a `MultiLineString`, of every
+        /// part's vertices in order, those where it meets the antimeridian included).
         t_s: Vec<f64>,
         /// The time of every vertex on the clock (RFC 3339, UTC), when the request gave
         /// a `start_time`.
@@ -252,15 +266,29 @@ fn tracks(
             coords.push(coords[0]);
         }
         let role = spec.role.as_str().to_string();
-        out.push(feature(
+        let (parts, inserted) = split_line(&coords);
+        // Every vertex's time, those added at the antimeridian interpolated.
+        let times: Vec<f64> = (0..track.len()).map(|k| plan.time_at(k)).collect();
+        let mut t_s = times.clone();
+        for &(k, f) in inserted.iter().rev() {
+            // A crossing only lies on a step between two of the track's points.
+            let t = times[k] + f * (times[k + 1] - times[k]);
+            t_s.insert(k + 1, t);
+        }
+        let geometry = if parts.len() == 1 {
             Geometry::LineString {
                 coordinates: coords,
-            },
+            }
+        } else {
+            Geometry::MultiLineString { coordinates: parts }
+        };
+        out.push(feature(
+            geometry,
             Properties::Track {
                 uav: i,
                 role: role.clone(),
-                t_s: (0..track.len()).map(|k| plan.time_at(k)).collect(),
-                time: start.map(|s| (0..track.len()).map(|k| s.at(plan.time_at(k))).collect()),
+                time: start.map(|s| t_s.iter().map(|&t| s.at(t)).collect()),
+                t_s,
                 start_time: start.map(|s| s.at(plan.time_at(0))),
                 end_time: start.map(|s| s.at(plan.time_at(track.len() - 1))),
             },
@@ -291,10 +319,18 @@ fn ring_polygons(mission: &Mission, plan: &Plan, origin: GeoOrigin) -> Vec<Featu
                 .collect();
             ring.push(ring[0]);
             let owner = Some(r.owner);
-            feature(
+            let mut parts = split_ring(&ring);
+            let geometry = if parts.len() == 1 {
                 Geometry::Polygon {
-                    coordinates: vec![ring],
-                },
+                    coordinates: vec![parts.remove(0)],
+                }
+            } else {
+                Geometry::MultiPolygon {
+                    coordinates: parts.into_iter().map(|p| vec![p]).collect(),
+                }
+            };
+            feature(
+                geometry,
                 Properties::Ring {
                     ring: r.kind.as_str().to_string(),
                     id: r.id(),

@@ -9,12 +9,13 @@
 //! * [`plan`] — `PlanRequest` and `PlanResponse` (decisions, trajectory, events with
 //!   their positions, waypoints), and the plan id.
 //! * [`geojson`] — the plan as a typed RFC 7946 FeatureCollection.
-//! * [`scenario`] — scenarios as `GET /scenarios` describes them to front ends.
+//! * [`scenarios`] — scenarios as `GET /scenarios` describes them to front ends.
 
+pub mod antimeridian;
 pub mod geojson;
 pub mod ground;
 pub mod plan;
-pub mod scenario;
+pub mod scenarios;
 
 pub use geojson::PlanGeoJson;
 pub use plan::{ModelRef, PlanRequest, PlanResponse};

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 
 use super::{scenario_by_name, LoadedPolicy, PolicyArg, SearchArgs};
-use crate::eval::{eval_sets, evaluate_planner, EvalOptions, HELD_OUT_SEED};
+use crate::evaluation::{eval_sets, evaluate_planner, EvalOptions, HELD_OUT_SEED};
 use crate::planner::search::{plan_with_search, SearchMode};
 use crate::planner::Cancel;
 

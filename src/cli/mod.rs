@@ -170,7 +170,7 @@ impl SearchArgs {
             seed: self.search_seed,
             temperature: self.temperature,
             prior: self.prior,
-            time_limit: None,
+            step_budget: None,
             robust: None,
         }
     }

@@ -26,7 +26,7 @@ pub struct PlotArgs {
 
 /// Runs `plot`.
 pub fn run(args: PlotArgs) -> Result<()> {
-    use crate::train::plot::{aggregate, to_csv, to_svg};
+    use crate::train::curves::{aggregate, to_csv, to_svg};
     let mut runs = std::collections::BTreeMap::new();
     let mut order = Vec::new();
     for c in &args.curves {

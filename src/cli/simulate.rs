@@ -7,6 +7,7 @@ use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 
 use super::{scenario_by_name, LoadedPolicy, PolicyArg, SearchArgs};
+use crate::api::ground::FileOptions;
 use crate::api::ground::{Firmware, GroundMission};
 use crate::api::plan::{
     AltitudeDto, Limits, MissionStateDto, ModelFacts, Placement, PlanRequest, PlanResponse,
@@ -246,17 +247,24 @@ fn ground_files(
     let Some(origin) = place.origin else {
         bail!("--qgc and --wpl need --origin LAT,LON to place the map on the Earth");
     };
+    if !plan.outcome.is_success() {
+        eprintln!(
+            "warning: the plan's outcome is {}: its ground-station files are named so",
+            plan.outcome.caption()
+        );
+    }
+    let ext = |e: &str| GroundMission::marked_ext(&plan.outcome, e);
     for uav in 0..mission.scenario().uavs.len() {
-        let m = GroundMission::new(mission, plan, origin, place, uav);
+        let m = GroundMission::new(mission, plan, origin, place, uav, FileOptions::default());
         if let Some(dir) = &args.qgc {
-            let path = dir.join(m.file_name(plan_id, "plan"));
+            let path = dir.join(m.file_name(plan_id, &ext("plan")));
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
             let text = serde_json::to_string_pretty(&m.to_qgc(args.firmware))?;
             std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
             eprintln!("wrote {}", path.display());
         }
         if let Some(dir) = &args.wpl {
-            let path = dir.join(m.file_name(plan_id, "waypoints"));
+            let path = dir.join(m.file_name(plan_id, &ext("waypoints")));
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
             std::fs::write(&path, m.to_wpl())
                 .with_context(|| format!("writing {}", path.display()))?;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 
-use crate::eval::HELD_OUT_SEED;
+use crate::evaluation::HELD_OUT_SEED;
 use crate::train::{run, write_model, TrainConfig, TrainerState};
 
 /// Arguments of `train`.

@@ -80,6 +80,34 @@ impl Controller for Replay {
     }
 }
 
+/// A decision sequence flown, then every UAV on along its last leg — its last heading
+/// and speed, in whatever action frame the scenario has — which is what a vehicle does
+/// at the end of a mission that has no end item. The open-loop robustness estimate
+/// flies its samples so, up to the step cap: a sample whose SAM stands a little
+/// further than believed still reaches it.
+pub struct ReplayThenFlyOn(pub Vec<Vec<f32>>);
+
+impl Controller for ReplayThenFlyOn {
+    fn act(&self, env: &Env, _obs: &[f32]) -> Result<Vec<f32>, PlanError> {
+        if let Some(a) = self.0.get(env.episode_step() as usize) {
+            return Ok(a.clone());
+        }
+        let (sc, state) = (env.scenario(), env.state());
+        let mut out = Vec::with_capacity(sc.act_dim());
+        for (i, u) in state.uavs.iter().enumerate() {
+            let c = u.last_command;
+            out.extend(crate::sim::action::action_for(
+                sc,
+                state,
+                i,
+                c.heading_rad,
+                c.speed_mps,
+            ));
+        }
+        Ok(out)
+    }
+}
+
 /// A controller whose actions are offset by a fixed sequence: `inner`'s action at step
 /// `t` plus `offsets[t]` (zero past the sequence's end). A search candidate, flown
 /// again to record its plan.

@@ -14,10 +14,11 @@
 use crate::rng::Rng;
 use crate::sim::{Env, Mission, Situation};
 
+use super::controller::ReplayThenFlyOn;
 use super::drive::run_lockstep;
 use super::step::{Base, Lockstep, Unchanged};
 use super::summary::Horizon;
-use super::{Cancel, Controller, Plan, PlanError, Replay, Summary};
+use super::{Cancel, Controller, Plan, PlanError, Summary};
 
 /// How uncertain the positions are.
 #[derive(Clone, Debug, PartialEq)]
@@ -133,19 +134,20 @@ pub fn sample_starts(mission: &Mission, u: &Uncertainty) -> Vec<(Env, Vec<f32>)>
         .collect()
 }
 
-/// The plan's decision sequence flown from the samples of `u`.
+/// The plan's decision sequence flown from the samples of `u`, then on along each
+/// UAV's last leg up to the step cap ([`ReplayThenFlyOn`]).
 pub fn estimate_open_loop(
     mission: &Mission,
     plan: &Plan,
     u: &Uncertainty,
     cancel: &Cancel,
 ) -> Result<Estimate, PlanError> {
-    let replay = Replay(plan.actions.clone());
+    let replay = ReplayThenFlyOn(plan.actions.clone());
     let summaries = run_lockstep(
         sample_starts(mission, u),
         &replay,
         &mut |_, _, _| {},
-        Horizon::Steps(plan.steps - plan.start_step),
+        Horizon::Episode,
         cancel,
     )?;
     let k = summaries.iter().filter(|s| s.succeeded()).count();
@@ -185,7 +187,7 @@ pub fn estimate(
 }
 
 /// The open-loop Monte-Carlo samples of `plan` under `u`: its actions flown from the
-/// displaced starts, for the plan's steps.
+/// displaced starts, then on along each UAV's last leg up to the step cap.
 pub fn open_loop_samples(
     mission: &Mission,
     plan: &Plan,
@@ -194,9 +196,9 @@ pub fn open_loop_samples(
 ) -> Lockstep<Unchanged> {
     Lockstep::new(
         sample_starts(mission, u),
-        Base::Direct(Box::new(Replay(plan.actions.clone()))),
+        Base::Direct(Box::new(ReplayThenFlyOn(plan.actions.clone()))),
         Unchanged,
-        Horizon::Steps(plan.steps - plan.start_step),
+        Horizon::Episode,
         cancel,
     )
 }

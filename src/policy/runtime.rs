@@ -91,6 +91,7 @@ static ENVIRONMENT: OnceLock<Environment> = OnceLock::new();
 /// Loads ONNX Runtime from `lib` (once per process; later calls with an existing file
 /// return the same environment whatever path they name).
 pub fn init_runtime(lib: &Path) -> Result<&'static Environment, RuntimeError> {
+    disable_ort_telemetry();
     if !lib.is_file() {
         return Err(RuntimeError::LibraryMissing(lib.to_path_buf()));
     }
@@ -104,9 +105,26 @@ pub fn init_runtime(lib: &Path) -> Result<&'static Environment, RuntimeError> {
     let env = ort::init_from(lib)
         .map_err(|e| lib_err(dlopen_error(lib).unwrap_or_else(|| e.to_string())))?
         .with_name("sead-planner")
+        // Nothing leaves the process, and nothing is written for it.
+        .with_telemetry(false)
         .build()
         .map_err(|e| lib_err(e.to_string()))?;
     Ok(ENVIRONMENT.get_or_init(|| env))
+}
+
+/// The environment variable that keeps ONNX Runtime's telemetry off (its uploader, its
+/// events and the device id and event database it would write under the user's home).
+const ORT_TELEMETRY_OFF: (&str, &str) = ("ORT_DISABLE_TELEMETRY", "1");
+
+/// Turns ONNX Runtime's telemetry off for this process, before the library loads: it
+/// reads the variable when it initialises. The binary calls it first thing in `main`,
+/// before any thread exists; [`init_runtime`] calls it too (for tests and embedders),
+/// and then changes the environment only if the variable is not already set so.
+pub fn disable_ort_telemetry() {
+    let (name, value) = ORT_TELEMETRY_OFF;
+    if std::env::var_os(name).is_none_or(|v| v != value) {
+        std::env::set_var(name, value);
+    }
 }
 
 /// The operating system's reason `lib` cannot be loaded (e.g. "invalid ELF header",

@@ -4,7 +4,7 @@
 //! routes, tower-http's timeout and body limit) the same shape.
 
 use axum::body::Body;
-use axum::extract::rejection::{JsonRejection, QueryRejection};
+use axum::extract::rejection::{JsonRejection, PathRejection, QueryRejection};
 use axum::http::{header, HeaderValue, Request, StatusCode};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
@@ -50,6 +50,9 @@ pub enum ApiError {
     /// JSON of the wrong shape (missing or mistyped fields).
     #[error("request body does not match the schema: {0}")]
     Schema(String),
+    /// A path segment does not decode (e.g. percent-encoded bytes that are not UTF-8).
+    #[error("invalid path: {0}")]
+    BadPath(String),
     /// A query parameter is malformed or unknown.
     #[error("invalid query: {0}")]
     BadQuery(String),
@@ -59,9 +62,19 @@ pub enum ApiError {
     /// The content type is not JSON.
     #[error("expected Content-Type: application/json")]
     UnsupportedMediaType,
+    /// The body comes in a content coding the server does not decode (RFC 9110
+    /// §15.5.16: 415, with `Accept-Encoding: identity`).
+    #[error("the body's content coding `{0}` is not supported: send it uncompressed (identity)")]
+    ContentCoding(String),
+    /// A transfer coding other than `chunked` (RFC 9112 §6.1: 501).
+    #[error("transfer coding `{0}` is not implemented: only chunked")]
+    TransferCoding(String),
     /// The body is over the limit.
     #[error("request body is over the size limit")]
     TooLarge,
+    /// The body did not arrive within the body timeout.
+    #[error("{0}")]
+    BodyTimeout(BodyTimeout),
     /// The situation or options are invalid: every bad field, named (the first
     /// [`MAX_FIELD_ERRORS`] listed).
     #[error("{} invalid{}", if .0.len() == 1 { "1 field is".to_string() } else { format!("{} fields are", .0.len()) },
@@ -70,6 +83,10 @@ pub enum ApiError {
     /// Unknown scenario or model.
     #[error("{0}")]
     NotFound(String),
+    /// A ground-station file of a plan that does not succeed, not asked for with
+    /// `allow_unsuccessful=true`.
+    #[error("the plan's outcome is {0}: a ground-station file of it would fly a mission that fails; fix the situation, or ask with allow_unsuccessful=true to get the file anyway (its name says the outcome)")]
+    Unsuccessful(String),
     /// Missing or wrong bearer token.
     #[error("a valid bearer token is required")]
     Unauthorized,
@@ -96,6 +113,7 @@ impl ApiError {
                 "Invalid request",
             ),
             ApiError::BadQuery(_) => (StatusCode::BAD_REQUEST, "invalid-query", "Invalid query"),
+            ApiError::BadPath(_) => (StatusCode::BAD_REQUEST, "invalid-path", "Invalid path"),
             ApiError::NotAcceptable(_) => (
                 StatusCode::NOT_ACCEPTABLE,
                 "not-acceptable",
@@ -105,6 +123,21 @@ impl ApiError {
                 StatusCode::UNSUPPORTED_MEDIA_TYPE,
                 "unsupported-media-type",
                 "Unsupported media type",
+            ),
+            ApiError::ContentCoding(_) => (
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                "unsupported-content-coding",
+                "Unsupported content coding",
+            ),
+            ApiError::TransferCoding(_) => (
+                StatusCode::NOT_IMPLEMENTED,
+                "unsupported-transfer-coding",
+                "Transfer coding not implemented",
+            ),
+            ApiError::BodyTimeout(_) => (
+                StatusCode::REQUEST_TIMEOUT,
+                "body-timeout",
+                "Request body too slow",
             ),
             ApiError::TooLarge => (
                 StatusCode::PAYLOAD_TOO_LARGE,
@@ -117,6 +150,11 @@ impl ApiError {
                 "Invalid situation",
             ),
             ApiError::NotFound(_) => (StatusCode::NOT_FOUND, "not-found", "Not found"),
+            ApiError::Unsuccessful(_) => (
+                StatusCode::CONFLICT,
+                "unsuccessful-plan",
+                "The plan does not succeed",
+            ),
             ApiError::Unauthorized => (StatusCode::UNAUTHORIZED, "unauthorized", "Unauthorized"),
             ApiError::Overloaded(_) => {
                 (StatusCode::SERVICE_UNAVAILABLE, "overloaded", "Overloaded")
@@ -131,8 +169,32 @@ impl ApiError {
     }
 }
 
+/// A request body that had not fully arrived when the server's body timeout passed:
+/// the error the server's body wrapper raises, which a body extractor's rejection
+/// carries in its source chain.
+#[derive(Debug, Clone, Copy, thiserror::Error)]
+#[error("the request body did not arrive within {:.1} s (the server's body timeout): send it at once", .0.as_secs_f64())]
+pub struct BodyTimeout(pub std::time::Duration);
+
+impl BodyTimeout {
+    /// The body timeout somewhere in `e`'s source chain.
+    fn within(e: &(dyn std::error::Error + 'static)) -> Option<BodyTimeout> {
+        let mut at = Some(e);
+        while let Some(e) = at {
+            if let Some(t) = e.downcast_ref::<BodyTimeout>() {
+                return Some(*t);
+            }
+            at = e.source();
+        }
+        None
+    }
+}
+
 impl From<JsonRejection> for ApiError {
     fn from(rejection: JsonRejection) -> Self {
+        if let Some(t) = BodyTimeout::within(&rejection) {
+            return ApiError::BodyTimeout(t);
+        }
         match rejection {
             JsonRejection::JsonSyntaxError(e) => ApiError::MalformedJson(e.body_text()),
             JsonRejection::JsonDataError(e) => ApiError::Schema(e.body_text()),
@@ -142,6 +204,12 @@ impl From<JsonRejection> for ApiError {
             }
             e => ApiError::MalformedJson(e.body_text()),
         }
+    }
+}
+
+impl From<PathRejection> for ApiError {
+    fn from(rejection: PathRejection) -> Self {
+        ApiError::BadPath(rejection.body_text())
     }
 }
 
@@ -225,7 +293,13 @@ impl IntoResponse for ApiError {
                     HeaderValue::from_static("Bearer realm=\"sead-planner\""),
                 );
             }
-            ApiError::Overloaded(_) | ApiError::NotReady => {
+            ApiError::ContentCoding(_) => {
+                resp.headers_mut().insert(
+                    header::ACCEPT_ENCODING,
+                    HeaderValue::from_static("identity"),
+                );
+            }
+            ApiError::Overloaded(_) | ApiError::NotReady | ApiError::BodyTimeout(_) => {
                 resp.headers_mut()
                     .insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
             }
@@ -261,7 +335,10 @@ pub async fn problem_layer(req: Request<Body>, next: Next) -> Response {
         StatusCode::REQUEST_TIMEOUT => (
             "timeout",
             "Request timeout",
-            "the request took too long and was cancelled".to_string(),
+            "the request took longer than the server's request timeout and was cancelled \
+             (a plan waits for the work admitted before it to finish): retry later, or ask \
+             for less work (fewer candidates, iterations or samples)"
+                .to_string(),
         ),
         StatusCode::PAYLOAD_TOO_LARGE => (
             "body-too-large",
@@ -279,6 +356,10 @@ pub async fn problem_layer(req: Request<Body>, next: Next) -> Response {
         if k != header::CONTENT_TYPE && k != header::CONTENT_LENGTH {
             out.headers_mut().insert(k.clone(), v.clone());
         }
+    }
+    if status == StatusCode::REQUEST_TIMEOUT {
+        out.headers_mut()
+            .insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
     }
     out
 }

@@ -67,6 +67,18 @@ pub fn handle() -> PrometheusHandle {
                 "sead_requests_shed_total",
                 "Requests refused with 503 by admission control"
             );
+            metrics::describe_gauge!(
+                "sead_plans_waiting",
+                "Plans admitted by count, waiting for the work they may do to fit beside the plans running"
+            );
+            metrics::describe_histogram!(
+                "sead_admission_wait_seconds",
+                "Time a plan waited for admission by work"
+            );
+            metrics::describe_gauge!(
+                "sead_rollouts_in_flight",
+                "Planning jobs on the engine's threads, all threads together"
+            );
             metrics::describe_gauge!("sead_connections_open", "Open client connections");
             metrics::describe_counter!(
                 "sead_connections_closed_total",
@@ -110,12 +122,20 @@ pub async fn track(req: Request<Body>, next: Next) -> Response {
     let resp = next.run(req).await;
     let status = resp.status();
     if status == axum::http::StatusCode::REQUEST_TIMEOUT {
-        tracing::info!(
-            route,
-            method,
-            elapsed_ms = t0.elapsed().as_millis() as u64,
-            "request timed out"
-        );
+        // Expected under overload, like load shedding: at most one line a second.
+        static LOG: OnceLock<RateLimited> = OnceLock::new();
+        if let Some(n) = LOG
+            .get_or_init(|| RateLimited::new(Duration::from_secs(1)))
+            .tick()
+        {
+            tracing::info!(
+                route,
+                method,
+                elapsed_ms = t0.elapsed().as_millis() as u64,
+                timed_out = n,
+                "request timed out"
+            );
+        }
     }
     metrics::counter!("sead_http_requests_total", "route" => route.clone(), "method" => method, "status" => status.as_u16().to_string()).increment(1);
     metrics::histogram!("sead_http_request_duration_seconds", "route" => route)

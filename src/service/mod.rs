@@ -12,7 +12,7 @@
 //! * [`app`] — application: shared state, the model registry, tokens, the planning
 //!   job and its admission.
 //! * [`compute`] — the planning engine's threads and their counts.
-//! * foundations every floor uses: [`config`] (`ServeConfig`: CLI flags and `SEAD_*`
+//! * foundations every floor uses: [`settings`] (`ServeConfig`: CLI flags and `SEAD_*`
 //!   environment variables), [`error`] (`ApiError`, the one error type of the HTTP
 //!   boundary, as RFC 9457 problem details) and [`metrics`] (Prometheus).
 //!
@@ -22,11 +22,11 @@
 
 pub mod app;
 pub mod compute;
-pub mod config;
 pub mod error;
 pub mod http;
 pub mod metrics;
+pub mod settings;
 pub mod startup;
 
-pub use config::ServeConfig;
+pub use settings::ServeConfig;
 pub use startup::Application;

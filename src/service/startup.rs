@@ -24,17 +24,19 @@ use utoipa::OpenApi;
 use utoipa_swagger_ui::SwaggerUi;
 
 use crate::api::plan::Limits;
+use crate::planner::robust::Uncertainty;
+use crate::planner::search::{Actions, SearchMode, SearchOptions};
 use crate::policy::runtime::default_library_path;
 use crate::policy::{init_runtime, OnnxPolicy};
+use crate::service::app::app_state::AppState;
 use crate::service::app::registry::Registry;
-use crate::service::app::state::AppState;
-use crate::service::app::tokens::Tokens;
-use crate::service::config::ServeConfig;
+use crate::service::app::tokens::TokenStore;
 use crate::service::error::problem_layer;
 use crate::service::http::auth::require_auth;
 use crate::service::http::openapi::ApiDoc;
 use crate::service::http::routes::{health, models, page, plan, scenarios};
 use crate::service::http::server::ConnLimits;
+use crate::service::settings::ServeConfig;
 
 /// A built, bound, not yet running service.
 pub struct Application {
@@ -43,7 +45,12 @@ pub struct Application {
     state: AppState,
     drain: Duration,
     limits: ConnLimits,
+    /// The probes' own listener and router, when `--health-addr` is set.
+    health: Option<(TcpListener, Router)>,
 }
+
+/// Most connections the probes' listener keeps open: kubelets and scrapers open a few.
+const HEALTH_CONNECTIONS: usize = 16;
 
 fn model_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
@@ -68,26 +75,49 @@ fn model_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-fn tokens(cfg: &ServeConfig) -> Result<Option<Tokens>> {
-    let mut all = Vec::new();
-    if let Some(path) = &cfg.auth_tokens_file {
-        all.push(
-            std::fs::read_to_string(path)
-                .with_context(|| format!("reading token file {}", path.display()))?,
-        );
-    }
-    if let Some(t) = &cfg.auth_token {
-        all.push(t.clone());
-    }
-    if all.is_empty() {
-        return Ok(None);
-    }
-    let joined = all.join("\n");
-    let t = Tokens::new(joined.lines());
-    if t.is_empty() {
-        bail!("authentication is configured but no token was given");
-    }
-    Ok(Some(t))
+/// The simulator steps admitted at once (see `ServeConfig::max_steps_in_flight`):
+/// as configured, or the workers × the worst case of the largest plan `limits` allow;
+/// at most `u32::MAX`, the most one wait can ask for.
+fn work_capacity(cfg: &ServeConfig, limits: &Limits, workers: usize) -> u32 {
+    let steps = if cfg.max_steps_in_flight > 0 {
+        cfg.max_steps_in_flight
+    } else {
+        let largest = Actions::Mean(SearchOptions {
+            mode: SearchMode::Best,
+            candidates: limits.candidates as usize,
+            iterations: limits.iterations as usize,
+            step_budget: limits.search_steps,
+            ..SearchOptions::default()
+        });
+        let uncertainty = Uncertainty {
+            sam_pos_std_km: 0.0,
+            uav_pos_std_km: 0.0,
+            samples: limits.samples as usize,
+            seed: 0,
+        };
+        largest
+            .worst_case_steps(limits.max_steps, Some(&uncertainty))
+            .saturating_mul(workers.max(1) as u64)
+    };
+    steps.clamp(1, u64::from(u32::MAX)) as u32
+}
+
+/// The probes' router: health, readiness and metrics only, with the security headers
+/// and problem details of every answer.
+fn health_router(state: AppState) -> Router {
+    Router::new()
+        .route("/healthz", get(health::healthz))
+        .route("/readyz", get(health::readyz))
+        .route("/metrics", get(health::metrics_text))
+        .with_state(state)
+        .layer(TimeoutLayer::with_status_code(
+            StatusCode::REQUEST_TIMEOUT,
+            Duration::from_secs(5),
+        ))
+        .layer(axum::middleware::from_fn(problem_layer))
+        .layer(axum::middleware::from_fn(
+            crate::service::http::layers::security_headers,
+        ))
 }
 
 /// Builds the router over `state` (no listener: tests may drive it with `oneshot`).
@@ -136,6 +166,9 @@ pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
             cfg.max_body_bytes,
             crate::service::http::layers::refuse_oversized,
         ))
+        .layer(axum::middleware::from_fn(
+            crate::service::http::layers::refuse_codings,
+        ))
         .layer(TimeoutLayer::with_status_code(
             StatusCode::REQUEST_TIMEOUT,
             Duration::from_secs_f64(cfg.request_timeout_s.max(0.001)),
@@ -166,26 +199,60 @@ pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
         )
 }
 
+/// Every model of `cfg.models`, loaded with `workers` sessions each.
+fn load_models(
+    cfg: &ServeConfig,
+    env: &'static ort::environment::Environment,
+    workers: usize,
+) -> Result<Registry> {
+    let mut registry = Registry::default();
+    for file in model_files(&cfg.models)? {
+        let policy = OnnxPolicy::load(env, &file, workers)
+            .with_context(|| format!("loading model {}", file.display()))?;
+        tracing::info!(
+            model = %policy.meta().model_name,
+            scenario = %policy.meta().scenario,
+            sha256 = %policy.sha256(),
+            file = %file.display(),
+            "model loaded"
+        );
+        registry.insert(policy).map_err(anyhow::Error::msg)?;
+    }
+    Ok(registry)
+}
+
+/// The connection limits of `cfg` (the body timeout kept within the request timeout).
+fn conn_limits(cfg: &ServeConfig) -> ConnLimits {
+    let cap = cfg.connection_cap();
+    if cap < cfg.max_connections {
+        tracing::warn!(
+            max_connections = cfg.max_connections,
+            cap,
+            "connection cap lowered to stay below the file-descriptor limit"
+        );
+    }
+    let secs = |s: f64| Duration::from_secs_f64(s.max(0.001));
+    let request_timeout = secs(cfg.request_timeout_s);
+    ConnLimits {
+        max_connections: cap,
+        header_timeout: secs(cfg.header_timeout_s),
+        body_timeout: secs(cfg.body_timeout_s).min(request_timeout),
+        idle_timeout: secs(cfg.idle_timeout_s),
+        grace: request_timeout + Duration::from_secs(5),
+    }
+}
+
 impl Application {
     /// Loads ONNX Runtime and every model (failing fast with the reason), then binds.
     pub async fn build(cfg: ServeConfig) -> Result<Application> {
+        // The recorder first: a gauge raised before it is installed is lost, and its
+        // fall afterwards would count below zero.
+        let _ = crate::service::metrics::handle();
         let lib = cfg.ort_lib.clone().unwrap_or_else(default_library_path);
         let env = init_runtime(&lib)?;
         let workers = cfg.worker_count();
-        let mut registry = Registry::default();
-        for file in model_files(&cfg.models)? {
-            let policy = OnnxPolicy::load(env, &file, workers)
-                .with_context(|| format!("loading model {}", file.display()))?;
-            tracing::info!(
-                model = %policy.meta().model_name,
-                scenario = %policy.meta().scenario,
-                sha256 = %policy.sha256(),
-                file = %file.display(),
-                "model loaded"
-            );
-            registry.insert(policy).map_err(anyhow::Error::msg)?;
-        }
-        let stats = Arc::new(crate::service::compute::stats::Stats::default());
+        let registry = load_models(&cfg, env, workers)?;
+        let stats = Arc::new(crate::service::compute::tally::Stats::default());
         let engine = crate::service::compute::batch_engine::Engine::start(
             crate::service::compute::batch_engine::EngineConfig {
                 threads: workers,
@@ -195,20 +262,31 @@ impl Application {
             stats.clone(),
         )
         .context("starting the planning engine")?;
+        let limits = Limits {
+            max_steps: cfg.max_steps,
+            candidates: cfg.max_search_candidates.max(1),
+            iterations: cfg.max_search_iterations.max(1),
+            samples: cfg.max_uncertainty_samples.max(1),
+            search_steps: (cfg.max_search_steps > 0).then_some(cfg.max_search_steps),
+        };
+        let work_capacity = work_capacity(&cfg, &limits, workers);
+        tracing::info!(
+            max_search_steps = cfg.max_search_steps,
+            steps_in_flight = work_capacity,
+            "admission by work"
+        );
         let state = AppState {
             registry: Arc::new(registry),
             ready: Arc::new(AtomicBool::new(false)),
             admission: Arc::new(Semaphore::new(cfg.max_in_flight.max(1))),
+            work: Arc::new(Semaphore::new(work_capacity as usize)),
+            work_capacity,
             workers: Arc::new(Semaphore::new(workers)),
-            limits: Limits {
-                max_steps: cfg.max_steps,
-                candidates: cfg.max_search_candidates.max(1),
-                iterations: cfg.max_search_iterations.max(1),
-                samples: cfg.max_uncertainty_samples.max(1),
-                time_limit: Some(Duration::from_secs_f64(cfg.search_time_limit_s.max(0.001))),
-            },
+            limits,
             max_in_flight: cfg.max_in_flight.max(1),
-            tokens: tokens(&cfg)?,
+            tokens: TokenStore::open(cfg.auth_tokens_file.clone(), cfg.auth_token.clone())
+                .map_err(anyhow::Error::msg)?
+                .map(Arc::new),
             stats,
             engine: Arc::new(engine),
         };
@@ -216,32 +294,34 @@ impl Application {
             .await
             .with_context(|| format!("binding {}", cfg.addr))?;
         let router = router(state.clone(), &cfg);
-        let cap = cfg.connection_cap();
-        if cap < cfg.max_connections {
-            tracing::warn!(
-                max_connections = cfg.max_connections,
-                cap,
-                "connection cap lowered to stay below the file-descriptor limit"
-            );
-        }
-        let request_timeout = Duration::from_secs_f64(cfg.request_timeout_s.max(0.001));
+        let health = match cfg.health_addr {
+            Some(addr) => Some((
+                TcpListener::bind(addr)
+                    .await
+                    .with_context(|| format!("binding the health listener {addr}"))?,
+                health_router(state.clone()),
+            )),
+            None => None,
+        };
         Ok(Application {
+            health,
             listener,
             router,
             state,
             drain: Duration::from_secs_f64(cfg.drain_s.max(0.0)),
-            limits: ConnLimits {
-                max_connections: cap,
-                header_timeout: Duration::from_secs_f64(cfg.header_timeout_s.max(0.001)),
-                idle_timeout: Duration::from_secs_f64(cfg.idle_timeout_s.max(0.001)),
-                grace: request_timeout + Duration::from_secs(5),
-            },
+            limits: conn_limits(&cfg),
         })
     }
 
     /// The bound port.
     pub fn port(&self) -> u16 {
         self.listener.local_addr().map(|a| a.port()).unwrap_or(0)
+    }
+
+    /// The probes' listener's port, when it has one.
+    pub fn health_port(&self) -> Option<u16> {
+        let (listener, _) = self.health.as_ref()?;
+        listener.local_addr().map(|a| a.port()).ok()
     }
 
     /// The shared state (readiness, registry).
@@ -277,12 +357,70 @@ impl Application {
             tokio::time::sleep(drain).await;
             tracing::info!("closing the listener; finishing in-flight requests");
         };
+        let hangup = tokio::spawn(reload_on_hangup(self.state.tokens.clone()));
+        // The probes' listener answers until the main one has drained: through the
+        // drain, `/readyz` says 503 there too.
+        let (served_tx, served_rx) = tokio::sync::oneshot::channel::<()>();
+        let health = self.health.map(|(listener, router)| {
+            let limits = ConnLimits {
+                max_connections: HEALTH_CONNECTIONS,
+                ..self.limits
+            };
+            tokio::spawn(crate::service::http::server::serve(
+                listener,
+                router,
+                limits,
+                async move {
+                    let _ = served_rx.await;
+                },
+            ))
+        });
         let result =
             crate::service::http::server::serve(self.listener, self.router, self.limits, signal)
                 .await;
+        let _ = served_tx.send(());
+        if let Some(health) = health {
+            let _ = health.await;
+        }
         upkeep.abort();
+        hangup.abort();
         result
     }
+}
+
+/// On every SIGHUP, the tokens file read again (logged; a file that does not read, or
+/// holds no token, keeps the tokens in use). Listening is also what keeps SIGHUP from
+/// ending the process, its default action.
+async fn reload_on_hangup(tokens: Option<Arc<TokenStore>>) {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{signal, SignalKind};
+        let mut hangup = match signal(SignalKind::hangup()) {
+            Ok(s) => s,
+            Err(e) => {
+                tracing::warn!(error = %e, "cannot listen for SIGHUP; tokens reload only on restart");
+                return;
+            }
+        };
+        while hangup.recv().await.is_some() {
+            match &tokens {
+                None => tracing::info!("SIGHUP: authentication is off, nothing to reload"),
+                Some(store) => match store.reload() {
+                    Ok(n) => tracing::info!(
+                        tokens = n,
+                        file = ?store.file(),
+                        "SIGHUP: tokens reloaded"
+                    ),
+                    Err(why) => tracing::warn!(
+                        %why,
+                        "SIGHUP: tokens not reloaded; the tokens in use stay"
+                    ),
+                },
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = tokens;
 }
 
 /// Resolves on SIGINT or SIGTERM.

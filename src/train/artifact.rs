@@ -9,7 +9,7 @@ use anyhow::Result;
 use super::config::base_scenario;
 use super::config::TrainConfig;
 use super::run::TrainerState;
-use crate::eval::EvalReport;
+use crate::evaluation::EvalReport;
 use crate::policy::{contract::PolicyMeta, export::to_onnx};
 
 /// The paths [`write_model`] wrote.

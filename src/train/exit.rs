@@ -145,7 +145,7 @@ pub fn search_round(
             seed: search_seed,
             temperature: cfg.temperature,
             prior: Prior::Policy,
-            time_limit: None,
+            step_budget: None,
             robust: None,
         };
         if !slow {

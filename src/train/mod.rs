@@ -15,8 +15,8 @@
 //! * [`ppo`], [`a2c`], [`trpo`] — one update rule per algorithm.
 //! * [`bc`] — optional warm start: behaviour cloning of the scripted tactic.
 //! * [`exit`] — optional search-guided training: the plan-time search as teacher.
-//! * [`plot`] — learning curves (mean ± std over seeds) as CSV and SVG.
-//! * [`metrics`] — a round's row of `metrics.csv`.
+//! * [`curves`] — learning curves (mean ± std over seeds) as CSV and SVG.
+//! * [`metrics_csv`] — a round's row of `metrics.csv`.
 //! * [`init`] — fine-tuning from a finished run (`init_from`).
 //! * [`run`] — the training loop: progress, evaluation, checkpoints.
 //! * [`artifact`] — the trained model's files: ONNX with metadata, TOML, model card.
@@ -26,14 +26,14 @@ pub mod artifact;
 pub mod bc;
 pub mod collect;
 pub mod config;
+pub mod curves;
 pub mod exit;
 pub mod grad;
 pub mod init;
 pub mod learner;
 pub mod loss;
-pub mod metrics;
+pub mod metrics_csv;
 pub mod optim;
-pub mod plot;
 pub mod ppo;
 pub mod run;
 pub mod stats;

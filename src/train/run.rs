@@ -18,10 +18,10 @@ use super::exit::ExitState;
 use super::init::Source;
 use super::learner::{frozen, Learner};
 use super::loss::LossStats;
-use super::metrics::{Metrics, CSV_HEADER};
+use super::metrics_csv::{Metrics, CSV_HEADER};
 use super::optim::{clamp_log_std, Adam};
 use super::stats::RunningStats;
-use crate::eval::{eval_sets, evaluate, EvalReport, TRAINING_EVAL_SEED};
+use crate::evaluation::{eval_sets, evaluate, EvalReport, TRAINING_EVAL_SEED};
 use crate::policy::network::{ActorCritic, NetShape};
 use crate::rng::Rng;
 use crate::sim::{Outcome, Randomisation, Scenario, VecEnv};
@@ -75,7 +75,7 @@ pub struct BestNet {
 
 /// The score [`BestNet`] ranks by, from an in-training evaluation.
 pub fn eval_score(report: &EvalReport) -> (usize, f64) {
-    let sets: Vec<&crate::eval::SetReport> = ["local", "wide"]
+    let sets: Vec<&crate::evaluation::SetReport> = ["local", "wide"]
         .iter()
         .filter_map(|n| report.set(n))
         .collect();

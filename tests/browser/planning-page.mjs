@@ -152,7 +152,8 @@ try {
     const plan = JSON.parse(readFileSync(await qgc.path(), "utf8"));
     assert.equal(plan.fileType, "Plan");
     assert.equal(plan.mission.firmwareType, 3);
-    assert.equal(plan.mission.vehicleType, 1);
+    // The paper's fighter-jammer has no flight limits: its files are for a multirotor.
+    assert.equal(plan.mission.vehicleType, 2);
     const wps = plan.mission.items.filter((i) => i.command === 16);
     assert.ok(wps.length > 0 && wps.every((i) => i.frame === 3 && i.params[6] === 1200), JSON.stringify(wps[0]));
     const [wpl] = await Promise.all([page.waitForEvent("download"), page.click("#download-wpl")]);

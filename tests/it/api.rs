@@ -17,7 +17,7 @@ pub struct TestApp {
     pub client: reqwest::Client,
     pub stop: Option<oneshot::Sender<()>>,
     pub handle: tokio::task::JoinHandle<std::io::Result<()>>,
-    pub state: sead_planner::service::app::state::AppState,
+    pub state: sead_planner::service::app::app_state::AppState,
 }
 
 impl TestApp {
@@ -77,6 +77,17 @@ pub fn nominal(scenario: &str) -> Value {
             "sams": [{"x_km": 80.0, "y_km": 80.0}]
         }
     })
+}
+
+/// Scenario `name`'s entry in a `GET /scenarios` answer.
+pub fn scenario_info(scenarios: &Value, name: &str) -> Value {
+    scenarios["scenarios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == name)
+        .unwrap_or_else(|| panic!("no scenario {name}"))
+        .clone()
 }
 
 /// The `field` of every entry of a problem's `errors`.

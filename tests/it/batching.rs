@@ -5,7 +5,7 @@
 use std::sync::atomic::Ordering;
 
 use reqwest::StatusCode;
-use sead_planner::eval::{eval_sets, TRAINING_EVAL_SEED};
+use sead_planner::evaluation::{eval_sets, TRAINING_EVAL_SEED};
 use sead_planner::sim::Scenario;
 use serde_json::{json, Value};
 

@@ -393,13 +393,7 @@ async fn the_service_re_plans_from_a_state_read_off_its_own_answer() {
     let app = crate::api::spawn_app().await;
     let scenarios: Value = app.get("/scenarios").await.json().await.unwrap();
     for name in ["fighter-jammer", "fighter-decoy-fixed-wing"] {
-        let info = scenarios["scenarios"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|s| s["name"] == name)
-            .unwrap()
-            .clone();
+        let info = crate::api::scenario_info(&scenarios, name);
         let mut body = crate::api::nominal(name);
         body["search"] = json!({"mode": "none"});
         let full: Value = app.post_plan(&body).await.json().await.unwrap();

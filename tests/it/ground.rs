@@ -3,7 +3,7 @@
 //! by the libraries ground stations use (pymavlink, MAVSDK).
 
 use reqwest::StatusCode;
-use sead_planner::eval::{eval_sets, TRAINING_EVAL_SEED};
+use sead_planner::evaluation::{eval_sets, TRAINING_EVAL_SEED};
 use sead_planner::geo::GeoOrigin;
 use sead_planner::planner::geometry::{
     segment_distance, waypoints, ACCEPTANCE_RADIUS_M, ROUTE_FIDELITY_M, ROUTE_TOLERANCE_KM,
@@ -206,7 +206,14 @@ async fn bad_degrees_are_named_in_the_unit_the_client_used() {
     // Times beyond what RFC 3339 writes once the mission runs; a bad altitude of one
     // UAV, by its index.
     body["situation"]["uavs"][1] = json!({"lat_deg": 54.65, "lon_deg": 10.6});
-    for t in ["9999-12-31T23:59:59Z", "0000-01-01T00:00:00+01:00"] {
+    // A leap second, which the clock of every output does not count (it would read as
+    // 23:59:59.999999999).
+    for t in [
+        "9999-12-31T23:59:59Z",
+        "0000-01-01T00:00:00+01:00",
+        "2016-12-31T23:59:60Z",
+        "2017-01-01T00:59:60+01:00",
+    ] {
         body["start_time"] = json!(t);
         body["altitude_m"] = json!([1000.0, -5.0]);
         let v = problem(app.post_plan(&body).await, StatusCode::UNPROCESSABLE_ENTITY).await;
@@ -256,11 +263,7 @@ async fn start_times_make_every_time_absolute() {
         last["time"],
         format!("2026-12-14T09:{:02}:{:02}Z", 30 + t / 60, t % 60)
     );
-    let doc: Value = post_with(&app, "/plan?format=geojson", None, &body)
-        .await
-        .json()
-        .await
-        .unwrap();
+    let doc: Value = answer(&app, "/plan?format=geojson", &body).await;
     let track = doc["features"]
         .as_array()
         .unwrap()
@@ -276,26 +279,112 @@ async fn start_times_make_every_time_absolute() {
     assert_eq!(track["properties"]["end_time"], *times.last().unwrap());
 }
 
-/// The items a ground-station file of UAV `uav` must hold, from the JSON answer's
-/// waypoints (degrees, altitude, speeds): a speed change where the speed changes by
-/// more than 1 m/s, then each waypoint after the start.
-fn expected_items(route: &Value) -> Vec<Value> {
+/// The `.plan`'s items checked against the JSON answer's route of the same UAV, and
+/// returned in the form the readers' check takes. A file flies the plan's turn points
+/// (in order, ending at the last) with no leg shorter than the acceptance radius; each
+/// leg at a speed its vehicle flies (an airspeed of at least 80 m/s for a fixed wing,
+/// a ground speed for a multirotor), with holds (`NAV_LOITER_TIME`, leaving toward
+/// the next leg) where the plan is slower; flown so, legs and holds take the plan's
+/// time to within 5 s. Then the role's default end: return to launch for a fighter or
+/// a jammer, a loiter at the last point for a decoy (a fixed wing's at 60° of bank).
+pub fn checked_items(doc: &Value, route: &Value, fixed_wing: bool) -> Vec<Value> {
+    let radius = route["acceptance_radius_m"]
+        .as_f64()
+        .unwrap_or(ACCEPTANCE_RADIUS_M);
     let alt = route["altitude_m"].as_f64().unwrap();
-    let mut items = Vec::new();
-    let mut speed: Option<f64> = None;
-    for w in route["waypoints"].as_array().unwrap().iter().skip(1) {
-        let v = w["speed_mps"].as_f64().unwrap();
-        if speed.is_none_or(|s| (s - v).abs() > 1.0) {
-            items.push(json!({"command": 178, "frame": 2, "params": [1.0, v, -1.0, 0.0]}));
-            speed = Some(v);
+    let points = route["waypoints"].as_array().unwrap();
+    let pos = |w: &Value| {
+        [
+            w["lat_deg"].as_f64().unwrap(),
+            w["lon_deg"].as_f64().unwrap(),
+        ]
+    };
+    let items = doc["mission"]["items"].as_array().unwrap();
+    let mut out = Vec::new();
+    let (mut at, mut speed, mut t, mut next) = (pos(&points[0]), None::<f64>, 0.0, 1usize);
+    let mut legs = 0;
+    for it in items {
+        let p = it["params"].as_array().unwrap();
+        let (command, frame) = (
+            it["command"].as_u64().unwrap(),
+            it["frame"].as_u64().unwrap(),
+        );
+        let mut e = json!({"command": command, "frame": frame, "params": p[..4]});
+        if frame == 3 {
+            e["lat"] = p[4].clone();
+            e["lon"] = p[5].clone();
+            e["alt"] = p[6].clone();
+            assert_eq!(p[6].as_f64().unwrap(), alt);
         }
-        items.push(json!({
-            "command": 16, "frame": 3,
-            "lat": w["lat_deg"], "lon": w["lon_deg"], "alt": alt,
-            "params": [0.0, ACCEPTANCE_RADIUS_M, 0.0, null],
-        }));
+        match command {
+            178 => {
+                assert_eq!(
+                    p[0].as_f64().unwrap(),
+                    if fixed_wing { 0.0 } else { 1.0 },
+                    "airspeed for a fixed wing"
+                );
+                let v = p[1].as_f64().unwrap();
+                assert!(v >= if fixed_wing { 80.0 } else { 1.0 } - 1e-9, "{v} m/s");
+                speed = Some(v);
+            }
+            19 => {
+                let here = [p[4].as_f64().unwrap(), p[5].as_f64().unwrap()];
+                assert!(metres(here, at) < 1e-3, "a hold where the last leg ended");
+                assert_eq!(p[1], json!(1.0), "leaves toward the next leg");
+                t += p[0].as_f64().unwrap();
+            }
+            16 => {
+                let to = [p[4].as_f64().unwrap(), p[5].as_f64().unwrap()];
+                let d = metres(at, to);
+                assert!(
+                    d >= radius - 1.0 || next + 1 == points.len(),
+                    "a {d:.0} m leg"
+                );
+                t += d / speed.expect("a speed before the first leg");
+                // One of the plan's turn points, in order.
+                let k = (next..points.len())
+                    .find(|&k| metres(pos(&points[k]), to) < 1e-3)
+                    .expect("every waypoint is one of the plan's turn points, in order");
+                next = k + 1;
+                at = to;
+                legs += 1;
+                assert_eq!(p[1].as_f64().unwrap(), radius);
+            }
+            17 | 20 => {}
+            c => panic!("unexpected command {c}"),
+        }
+        out.push(e);
     }
-    items
+    assert!(legs > 0);
+    assert_eq!(
+        next,
+        points.len(),
+        "the file ends at the plan's last turn point"
+    );
+    let planned =
+        points.last().unwrap()["t_s"].as_f64().unwrap() - points[0]["t_s"].as_f64().unwrap();
+    // The flat-Earth metres here differ from the planner's by well under 0.1 %.
+    assert!(
+        (planned - t) >= -0.002 * planned - 0.5 && planned - t < 5.0 + 0.002 * planned,
+        "{t:.1} s flown, {planned} s planned"
+    );
+    let end = items.last().unwrap();
+    if route["role"] == "decoy" {
+        assert_eq!(end["command"], 17);
+        let r = end["params"][2].as_f64().unwrap();
+        let v = speed.unwrap().max(80.0);
+        let want = if fixed_wing {
+            (v * v / (9.806_65 * 60f64.to_radians().tan()))
+                .max(radius)
+                .round()
+        } else {
+            radius
+        };
+        assert_eq!(r, want);
+    } else {
+        assert_eq!(end["command"], 20);
+    }
+    out
 }
 
 #[tokio::test]
@@ -303,11 +392,17 @@ async fn ground_station_files_load_in_pymavlink_and_mavsdk() {
     let app = spawn_app().await;
     let dir = std::env::temp_dir().join(format!("sead-ground-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for scenario in ["fighter-jammer", "fighter-decoy"] {
+    for scenario in [
+        "fighter-jammer",
+        "fighter-decoy",
+        "fighter-decoy-fixed-wing",
+    ] {
+        let fixed_wing = scenario.ends_with("-fixed-wing");
         let mut body = nominal(scenario);
         body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
         body["altitude_m"] = json!([1500.0, 900.0]);
         let plan: Value = app.post_plan(&body).await.json().await.unwrap();
+        let geo: Value = answer(&app, "/plan?format=geojson", &body).await;
         for (uav, which) in [
             (0usize, "0"),
             (1, plan["waypoints"][1]["role"].as_str().unwrap()),
@@ -342,14 +437,17 @@ async fn ground_station_files_load_in_pymavlink_and_mavsdk() {
                 "application/vnd.qgroundcontrol.plan+json"
             );
             let qgc_text = qgc.text().await.unwrap();
-            check_qgc_format(&serde_json::from_str(&qgc_text).unwrap(), route);
+            let doc: Value = serde_json::from_str(&qgc_text).unwrap();
+            check_qgc_format(&doc, route, fixed_wing);
+            let fence = expected_fence(&geo, &doc);
             let qgc_path = dir.join(format!("{scenario}-{uav}.plan"));
             std::fs::write(&qgc_path, &qgc_text).unwrap();
             let w0 = &route["waypoints"][0];
             let expected = json!({
                 "wpl": wpl_path, "qgc": qgc_path,
                 "home": [w0["lat_deg"], w0["lon_deg"]],
-                "items": expected_items(route),
+                "items": checked_items(&doc, route, fixed_wing),
+                "fence": fence,
             });
             let exp_path = dir.join(format!("{scenario}-{uav}.json"));
             std::fs::write(&exp_path, expected.to_string()).unwrap();
@@ -372,16 +470,68 @@ async fn ground_station_files_load_in_pymavlink_and_mavsdk() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The geofence a `.plan` must carry, from the GeoJSON answer of the same plan: an
+/// exclusion circle per SAM at its unjammed range (the GeoJSON's SAM point and range),
+/// inside the map's square; checked against the `.plan` here, returned for the readers.
+fn expected_fence(geo: &Value, doc: &Value) -> Value {
+    let features = geo["features"].as_array().unwrap();
+    let sams: Vec<&Value> = features
+        .iter()
+        .filter(|f| f["properties"]["feature"] == "sam")
+        .collect();
+    assert!(!sams.is_empty(), "the GeoJSON has the SAM");
+    let circles = doc["geoFence"]["circles"].as_array().unwrap();
+    assert_eq!(circles.len(), sams.len(), "a circle per live SAM");
+    for (c, f) in circles.iter().zip(&sams) {
+        assert_eq!(c["inclusion"], false);
+        assert_eq!(c["version"], 1);
+        let [lon, lat] = [0, 1].map(|k| f["geometry"]["coordinates"][k].as_f64().unwrap());
+        let center = &c["circle"]["center"];
+        assert!(
+            (center[0].as_f64().unwrap() - lat).abs() < 1e-6,
+            "{center} vs {lat}"
+        );
+        assert!((center[1].as_f64().unwrap() - lon).abs() < 1e-6);
+        let ring = features
+            .iter()
+            .find(|r| {
+                r["properties"]["ring"] == "sam_range"
+                    && r["properties"]["sam"] == f["properties"]["sam"]
+            })
+            .expect("the SAM's unjammed ring");
+        let range_km = ring["properties"]["radius_km"].as_f64().unwrap();
+        assert_eq!(c["circle"]["radius"].as_f64().unwrap(), range_km * 1000.0);
+    }
+    let polygons = doc["geoFence"]["polygons"].as_array().unwrap();
+    assert_eq!(polygons.len(), 1);
+    assert_eq!(polygons[0]["inclusion"], true);
+    assert_eq!(
+        polygons[0]["polygon"].as_array().unwrap().len(),
+        4,
+        "the map's corners"
+    );
+    json!({"circles": circles, "polygon": polygons[0]["polygon"]})
+}
+
+/// The JSON (a plan, GeoJSON or a `.plan`) `POST path` answers with `body`.
+async fn answer(app: &crate::api::TestApp, path: &str, body: &Value) -> Value {
+    post_with(app, path, None, body).await.json().await.unwrap()
+}
+
 /// The fields QGroundControl's documented plan format ("Plan File Format", QGC dev
 /// guide) requires, with their types.
-fn check_qgc_format(doc: &Value, route: &Value) {
+pub fn check_qgc_format(doc: &Value, route: &Value, fixed_wing: bool) {
     assert_eq!(doc["fileType"], "Plan");
     assert_eq!(doc["version"], 1);
     assert!(doc["groundStation"].is_string());
     let m = &doc["mission"];
     assert_eq!(m["version"], 2);
     assert_eq!(m["firmwareType"], 3, "ardupilot");
-    assert_eq!(m["vehicleType"], 1, "fixed wing");
+    assert_eq!(
+        m["vehicleType"],
+        if fixed_wing { 1 } else { 2 },
+        "a fixed wing under flight limits, else a multirotor"
+    );
     assert!(m["cruiseSpeed"].as_f64().unwrap() > 0.0);
     assert!(m["hoverSpeed"].is_number());
     assert_eq!(m["globalPlanAltitudeMode"], 1);
@@ -407,12 +557,10 @@ fn check_qgc_format(doc: &Value, route: &Value) {
         }
     }
     let n_wp = items.iter().filter(|i| i["command"] == 16).count();
-    assert_eq!(n_wp + 1, route["waypoints"].as_array().unwrap().len());
+    assert!(n_wp < route["waypoints"].as_array().unwrap().len());
     for key in ["geoFence", "rallyPoints"] {
         assert_eq!(doc[key]["version"], 2);
     }
-    assert_eq!(doc["geoFence"]["circles"], json!([]));
-    assert_eq!(doc["geoFence"]["polygons"], json!([]));
     assert_eq!(doc["rallyPoints"]["points"], json!([]));
 }
 
@@ -445,12 +593,189 @@ async fn ground_station_requests_are_checked() {
         }
     }
     // The default UAV is 0; the default firmware PX4.
-    let doc: Value = post_with(&app, "/plan?format=qgc", None, &body)
+    let doc: Value = answer(&app, "/plan?format=qgc", &body).await;
+    assert_eq!(doc["mission"]["firmwareType"], 12);
+    // The end chosen: a loiter at the last point, or none (the last item a waypoint).
+    let items = |doc: &Value| doc["mission"]["items"].as_array().unwrap().clone();
+    let rtl = items(&doc);
+    assert_eq!(
+        rtl.last().unwrap()["command"],
+        20,
+        "a fighter returns to launch by default"
+    );
+    for (end, last) in [("loiter", 17), ("none", 16), ("rtl", 20)] {
+        let doc: Value = answer(&app, &format!("/plan?format=qgc&end={end}"), &body).await;
+        assert_eq!(items(&doc).last().unwrap()["command"], last, "end={end}");
+    }
+    // A wider acceptance radius: fewer, longer legs, none shorter than it.
+    let wide: Value = answer(&app, "/plan?format=qgc&acceptance_radius_m=2000", &body).await;
+    let waypoints = |doc: &Value| -> Vec<[f64; 2]> {
+        items(doc)
+            .iter()
+            .filter(|i| i["command"] == 16)
+            .map(|i| {
+                [
+                    i["params"][4].as_f64().unwrap(),
+                    i["params"][5].as_f64().unwrap(),
+                ]
+            })
+            .collect()
+    };
+    let (narrow_wps, wide_wps) = (waypoints(&doc), waypoints(&wide));
+    assert!(
+        wide_wps.len() < narrow_wps.len(),
+        "{} vs {}",
+        wide_wps.len(),
+        narrow_wps.len()
+    );
+    let home = wide["mission"]["plannedHomePosition"].as_array().unwrap();
+    let mut at = [home[0].as_f64().unwrap(), home[1].as_f64().unwrap()];
+    for (k, w) in wide_wps.iter().enumerate() {
+        assert!(
+            metres(at, *w) >= 1999.0 || k + 1 == wide_wps.len(),
+            "leg {k}"
+        );
+        at = *w;
+    }
+    assert!(items(&wide)
+        .iter()
+        .filter(|i| i["command"] == 16)
+        .all(|i| i["params"][1] == json!(2000.0)));
+    for r in ["5", "6000", "nan"] {
+        problem(
+            post_with(
+                &app,
+                &format!("/plan?format=wpl&acceptance_radius_m={r}"),
+                None,
+                &body,
+            )
+            .await,
+            StatusCode::BAD_REQUEST,
+        )
+        .await;
+    }
+    // A takeoff first, at home, to the altitude asked; a multirotor's has no pitch.
+    let with_takeoff: Value = answer(&app, "/plan?format=qgc&takeoff_alt_m=120", &body).await;
+    let first = &items(&with_takeoff)[0];
+    assert_eq!(first["command"], 22);
+    assert_eq!(first["params"][6], json!(120.0));
+    assert_eq!(
+        first["params"][0],
+        json!(0.0),
+        "a multirotor's takeoff has no pitch"
+    );
+    let home = &with_takeoff["mission"]["plannedHomePosition"];
+    assert_eq!(first["params"][4], home[0]);
+    assert_eq!(first["params"][5], home[1]);
+    // Then to where the plan starts, from which its legs' times count.
+    let second = &items(&with_takeoff)[1];
+    assert_eq!(second["command"], 16);
+    assert_eq!(second["params"][4], home[0]);
+    assert_eq!(items(&with_takeoff).len(), items(&doc).len() + 2);
+    for h in ["5", "1e9"] {
+        problem(
+            post_with(
+                &app,
+                &format!("/plan?format=qgc&takeoff_alt_m={h}"),
+                None,
+                &body,
+            )
+            .await,
+            StatusCode::BAD_REQUEST,
+        )
+        .await;
+    }
+    // Home given (a re-plan's launch point): the file's home, where a takeoff starts
+    // and a return to launch goes.
+    let launched: Value = answer(
+        &app,
+        "/plan?format=qgc&home=54.25,10.05&takeoff_alt_m=100",
+        &body,
+    )
+    .await;
+    let home = &launched["mission"]["plannedHomePosition"];
+    assert_eq!(
+        [home[0].clone(), home[1].clone()],
+        [json!(54.25), json!(10.05)]
+    );
+    // A home away from the start: the file flies from it to the start first.
+    let start = &doc["mission"]["plannedHomePosition"];
+    let to_start = &items(&launched)[1];
+    assert_eq!(to_start["command"], 16);
+    assert_eq!(
+        [to_start["params"][4].clone(), to_start["params"][5].clone()],
+        [start[0].clone(), start[1].clone()]
+    );
+    let takeoff = &items(&launched)[0];
+    assert_eq!(
+        [takeoff["params"][4].clone(), takeoff["params"][5].clone()],
+        [json!(54.25), json!(10.05)]
+    );
+    let wpl = post_with(&app, "/plan?format=wpl&home=54.25,10.05", None, &body)
         .await
-        .json()
+        .text()
         .await
         .unwrap();
-    assert_eq!(doc["mission"]["firmwareType"], 12);
+    let line0: Vec<&str> = wpl.lines().nth(1).unwrap().split('\t').collect();
+    assert_eq!((line0[8], line0[9]), ("54.2500000", "10.0500000"), "{wpl}");
+    for bad in ["abc", "95,10", "54.2", "54,x", "1e1,2", " 54,10", "054,10"] {
+        let v = problem(
+            post_with(&app, &format!("/plan?format=qgc&home={bad}"), None, &body).await,
+            StatusCode::BAD_REQUEST,
+        )
+        .await;
+        assert!(v["detail"].as_str().unwrap().contains("home"), "{bad}: {v}");
+    }
+    // An altitude no one means is refused, naming it.
+    let mut low = body.clone();
+    low["altitude_m"] = json!(1e-300);
+    let v = problem(
+        post_with(&app, "/plan?format=wpl", None, &low).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+    )
+    .await;
+    assert_eq!(error_fields(&v), ["altitude_m"]);
+    // With the JSON answer they have no effect (their ranges still checked).
+    let plain: Value = app.post_plan(&body).await.json().await.unwrap();
+    for q in [
+        "end=rtl",
+        "allow_unsuccessful=true",
+        "acceptance_radius_m=100",
+        "takeoff_alt_m=100",
+    ] {
+        let r = post_with(&app, &format!("/plan?{q}"), None, &body).await;
+        assert_eq!(r.status(), StatusCode::OK, "{q}");
+        let got: Value = r.json().await.unwrap();
+        assert_eq!(got["plan_id"], plain["plan_id"], "{q}");
+    }
+    problem(
+        post_with(&app, "/plan?acceptance_radius_m=1", None, &body).await,
+        StatusCode::BAD_REQUEST,
+    )
+    .await;
+    // A plan that does not succeed is not exported by default, and says so when asked.
+    body["max_steps"] = json!(10);
+    for format in ["qgc", "wpl"] {
+        let v = problem(
+            post_with(&app, &format!("/plan?format={format}"), None, &body).await,
+            StatusCode::CONFLICT,
+        )
+        .await;
+        assert!(v["detail"].as_str().unwrap().contains("truncated"), "{v}");
+        let r = post_with(
+            &app,
+            &format!("/plan?format={format}&allow_unsuccessful=true"),
+            None,
+            &body,
+        )
+        .await;
+        assert_eq!(r.status(), StatusCode::OK);
+        let name = r.headers()["content-disposition"]
+            .to_str()
+            .unwrap()
+            .to_string();
+        assert!(name.contains("-uav0-fighter.truncated."), "{name}");
+    }
 }
 
 /// A vehicle that flies straight at the next waypoint and turns for the one after as
@@ -600,4 +925,66 @@ async fn simulate_writes_the_files_the_service_serves() {
             }
         }
     }
+}
+
+#[tokio::test]
+async fn geojson_is_cut_at_the_antimeridian() {
+    let app = spawn_app().await;
+    let mut body = nominal("fighter-jammer");
+    body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 179.5});
+    let geo: Value = answer(&app, "/plan?format=geojson", &body).await;
+    let (mut cut_lines, mut cut_rings) = (0, 0);
+    let no_jump = |part: &[Value]| {
+        part.windows(2)
+            .all(|w| (w[1][0].as_f64().unwrap() - w[0][0].as_f64().unwrap()).abs() <= 180.0)
+            && part.iter().all(|p| p[0].as_f64().unwrap().abs() <= 180.0)
+    };
+    for f in geo["features"].as_array().unwrap() {
+        let g = &f["geometry"];
+        let c = g["coordinates"].as_array().unwrap();
+        match g["type"].as_str().unwrap() {
+            "LineString" => assert!(no_jump(c), "{}", f["properties"]),
+            "MultiLineString" => {
+                cut_lines += 1;
+                assert!(c.len() >= 2);
+                let vertices: usize = c.iter().map(|p| p.as_array().unwrap().len()).sum();
+                assert_eq!(vertices, f["properties"]["t_s"].as_array().unwrap().len());
+                for part in c {
+                    assert!(no_jump(part.as_array().unwrap()));
+                }
+                // The parts meet on the antimeridian.
+                for w in c.windows(2) {
+                    let (end, start) = (w[0].as_array().unwrap().last().unwrap(), &w[1][0]);
+                    assert_eq!(end[0].as_f64().unwrap().abs(), 180.0);
+                    assert_eq!(end[0].as_f64().unwrap(), -start[0].as_f64().unwrap());
+                    assert_eq!(end[1], start[1]);
+                }
+            }
+            "Polygon" => assert!(no_jump(c[0].as_array().unwrap())),
+            "MultiPolygon" => {
+                cut_rings += 1;
+                for poly in c {
+                    let ring = poly[0].as_array().unwrap();
+                    assert!(no_jump(ring));
+                    assert_eq!(ring.first(), ring.last(), "closed");
+                    let area: f64 = ring
+                        .windows(2)
+                        .map(|w| {
+                            let (a, b) = (&w[0], &w[1]);
+                            a[0].as_f64().unwrap() * b[1].as_f64().unwrap()
+                                - b[0].as_f64().unwrap() * a[1].as_f64().unwrap()
+                        })
+                        .sum();
+                    assert!(area > 0.0, "counter-clockwise");
+                }
+            }
+            "Point" => {}
+            t => panic!("{t}"),
+        }
+    }
+    assert!(
+        cut_lines > 0,
+        "a track crosses the antimeridian at this origin"
+    );
+    assert!(cut_rings > 0, "a ring crosses it");
 }

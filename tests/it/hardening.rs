@@ -42,10 +42,10 @@ fn closed_by_server(s: &mut TcpStream) -> bool {
 }
 
 /// One raw HTTP/1.1 exchange: writes `request`, returns what the server sent back
-/// until it closed the connection or went quiet for a second.
-fn raw_exchange(port: u16, request: &[u8]) -> String {
+/// until it closed the connection or went quiet for two seconds.
+pub fn raw_exchange(port: u16, request: &[u8]) -> String {
     let mut s = connect(port);
-    s.set_read_timeout(Some(Duration::from_secs(1))).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
     s.write_all(request).unwrap();
     let mut out = Vec::new();
     let mut buf = [0u8; 4096];
@@ -465,6 +465,56 @@ async fn the_spec_says_what_the_server_accepts() {
         .json()
         .await
         .unwrap();
-    let max_steps = &spec["components"]["schemas"]["PlanRequest"]["properties"]["max_steps"];
+    let request = &spec["components"]["schemas"]["PlanRequest"]["allOf"];
+    let max_steps = &request[0]["properties"]["max_steps"];
     assert_eq!(max_steps["minimum"], 1, "{max_steps}");
+    // The two choices the fields alone cannot state: situation xor state, and scenario
+    // or model, each branch requiring its field.
+    let required = |branches: &Value| -> Vec<String> {
+        branches
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b["required"][0].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(required(&request[1]["oneOf"]), ["situation", "state"]);
+    assert_eq!(required(&request[2]["anyOf"]), ["scenario", "model"]);
+    let situation = &spec["components"]["schemas"]["SituationDto"]["properties"];
+    assert_eq!(situation["uavs"]["maxItems"], 2, "{situation}");
+    assert_eq!(situation["sams"]["maxItems"], 1, "{situation}");
+}
+
+/// JSON Schema's `integer` is a number with no fraction, `383.0` included: the server
+/// accepts what the document promises, as the same plan, and refuses a fraction.
+#[tokio::test]
+async fn integral_numbers_are_integers() {
+    let app = spawn_app().await;
+    let with = |steps: Value| {
+        let mut r = nominal("fighter-jammer");
+        r["max_steps"] = steps;
+        r["search"] = json!({"mode": "best", "candidates": 4.0, "iterations": 2});
+        r
+    };
+    let answer = |r: reqwest::Response| async move {
+        assert_eq!(r.status(), 200);
+        let mut a: Value = r.json().await.unwrap();
+        a["search"]["compute_ms"] = Value::Null; // the one part that is not the plan
+        a
+    };
+    let whole = answer(app.post_plan(&with(json!(20))).await).await;
+    let float = answer(app.post_plan(&with(json!(20.0))).await).await;
+    assert!(float == whole, "20.0 plans as 20");
+    for bad in [json!(20.5), json!(-1), json!(1e10)] {
+        let p = problem(
+            app.post_plan(&with(bad.clone())).await,
+            StatusCode::UNPROCESSABLE_ENTITY,
+        )
+        .await;
+        let detail = p["detail"].as_str().unwrap();
+        assert!(
+            detail.contains("max_steps: expected a whole number from 0 to 4294967295"),
+            "{bad}: {detail}"
+        );
+    }
 }

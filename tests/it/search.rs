@@ -2,7 +2,7 @@
 //! in the library and over HTTP.
 
 use reqwest::StatusCode;
-use sead_planner::eval::{eval_sets, TRAINING_EVAL_SEED};
+use sead_planner::evaluation::{eval_sets, TRAINING_EVAL_SEED};
 use sead_planner::planner::robust::{estimate, Uncertainty};
 use sead_planner::planner::search::{plan_with_search, Prior, SearchMode, SearchOptions};
 use sead_planner::planner::{plan_mission, Cancel, Controller, PlanError, Scripted};
@@ -359,4 +359,24 @@ async fn bad_search_options_are_422_naming_the_field() {
         StatusCode::UNPROCESSABLE_ENTITY,
     )
     .await;
+}
+
+/// The open-loop estimate flies each sample on along its last leg after the decisions,
+/// as a vehicle does at the end of a mission without an end item: a SAM displaced a
+/// little further than believed is still reached (cut at the plan's last step, about
+/// half the samples of this start failed; flown on, most succeed), and no sample with
+/// the true positions fails.
+#[tokio::test]
+async fn the_open_loop_estimate_flies_on_after_the_decisions() {
+    let app = spawn_app().await;
+    let mut body = nominal("fighter-jammer");
+    body["uncertainty"] = json!({"sam_pos_std_km": 2.0, "uav_pos_std_km": 0.5, "samples": 64});
+    let a: Value = app.post_plan(&body).await.json().await.unwrap();
+    let p = a["robustness"]["open_loop"]["success_probability"]
+        .as_f64()
+        .unwrap();
+    assert!(p > 0.6, "open-loop success {p}");
+    body["uncertainty"] = json!({"sam_pos_std_km": 0.0, "uav_pos_std_km": 0.0, "samples": 8});
+    let exact: Value = app.post_plan(&body).await.json().await.unwrap();
+    assert_eq!(exact["robustness"]["open_loop"]["success_probability"], 1.0);
 }

@@ -1,6 +1,6 @@
 //! The trainers end to end, on budgets small enough for CI.
 
-use sead_planner::eval::{eval_sets, evaluate};
+use sead_planner::evaluation::{eval_sets, evaluate};
 use sead_planner::planner::plan;
 use sead_planner::policy::contract::PolicyMeta;
 use sead_planner::policy::export::to_onnx;
@@ -360,7 +360,7 @@ fn fine_tuning_starts_from_a_finished_run_and_wider_layers_compute_the_same() {
         &kept,
         &want_start,
         5,
-        sead_planner::eval::TRAINING_EVAL_SEED,
+        sead_planner::evaluation::TRAINING_EVAL_SEED,
     )
     .unwrap();
     assert_eq!(best.score, sead_planner::train::run::eval_score(&report));

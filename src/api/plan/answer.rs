@@ -319,8 +319,10 @@ pub struct SearchDto {
     pub deterministic_outcome: OutcomeDto,
     /// After how many steps.
     pub deterministic_steps: u32,
-    /// Whether the server's time limit stopped the search before its budget (the plan
-    /// is then the best found so far, and may differ between identical requests).
+    /// Whether the server's step budget (`SEAD_MAX_SEARCH_STEPS`) stopped the search
+    /// before its iterations were done: the plan is then the best found within the
+    /// budget. The budget counts simulator steps, not time, so identical requests are
+    /// cut at the same place and get the same plan whatever the load.
     pub cut_short: bool,
     /// Time spent searching, ms (0 when no search ran; the only part of an answer that
     /// varies between identical requests).
@@ -358,8 +360,9 @@ pub struct RobustnessDto {
     pub sam_pos_std_km: f64,
     /// Standard deviation of the UAVs' starts used, km.
     pub uav_pos_std_km: f64,
-    /// The decision sequence flown as returned (a sample succeeds only within the
-    /// plan's steps).
+    /// The decision sequence flown as returned, then each UAV on along its last leg
+    /// (its last heading and speed, what a vehicle does at a mission's end without
+    /// an end item) up to the step cap.
     pub open_loop: EstimateDto,
     /// The policy flown closed-loop from each sample.
     pub closed_loop: EstimateDto,

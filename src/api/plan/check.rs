@@ -7,8 +7,6 @@
 //! `simulate` builds the same request from its flags and calls it too, so both plan and
 //! name a plan the same way.
 
-use std::time::Duration;
-
 use super::id::plan_id;
 use super::place::origin_apart;
 use super::project::Placement;
@@ -32,8 +30,10 @@ pub struct Limits {
     pub iterations: u32,
     /// Monte-Carlo samples at most.
     pub samples: u32,
-    /// Wall-clock limit of one search (`None`: none).
-    pub time_limit: Option<Duration>,
+    /// Simulator steps one plan's search may run (`None`: none but its candidates ×
+    /// iterations); a search it stops says `cut_short`, at the same place whatever
+    /// the load.
+    pub search_steps: Option<u64>,
 }
 
 impl Limits {
@@ -43,7 +43,7 @@ impl Limits {
         candidates: u32::MAX,
         iterations: u32::MAX,
         samples: u32::MAX,
-        time_limit: None,
+        search_steps: None,
     };
 }
 
@@ -148,17 +148,8 @@ impl PlanRequest {
         let (Some((mission, origin)), true) = (placed, errors.is_empty()) else {
             return Err(errors);
         };
-        // The id of a plan asked in degrees is the id of the same plan asked in the km
-        // they convert to, with the origin that converts them: one plan, one id.
-        let mut canonical = self.clone();
-        match &self.state {
-            Some(state) => canonical.state = Some(state.in_km(mission.situation())),
-            None => canonical.situation = Some(SituationDto::from(mission.situation())),
-        }
-        canonical.origin = origin.map(Into::into);
-        canonical.start_time = start.map(|t| t.at(0.0));
         Ok(CheckedPlan {
-            plan_id: plan_id(&canonical, model.sha256),
+            plan_id: plan_id(&self.canonical(&mission, origin, start), model.sha256),
             mission,
             actions,
             place: Placement {
@@ -169,6 +160,30 @@ impl PlanRequest {
             uncertainty,
             omit: self.omit.clone().unwrap_or_default(),
         })
+    }
+
+    /// The request in its canonical form, which the plan id hashes: the id of a plan
+    /// asked in degrees is the id of the same plan asked in the km they convert to,
+    /// with the origin that converts them (one plan, one id); a state's times on their
+    /// whole steps.
+    fn canonical(
+        &self,
+        mission: &Mission,
+        origin: Option<GeoOrigin>,
+        start: Option<StartTime>,
+    ) -> PlanRequest {
+        let mut canonical = self.clone();
+        let dt_s = mission.scenario().dt_s;
+        canonical.state = self
+            .state
+            .as_ref()
+            .map(|s| s.in_km(mission.situation(), dt_s));
+        if canonical.state.is_none() {
+            canonical.situation = Some(SituationDto::from(mission.situation()));
+        }
+        canonical.origin = origin.map(Into::into);
+        canonical.start_time = start.map(|t| t.at(0.0));
+        canonical
     }
 
     /// The mission the request describes — a start (`situation`) or a mission under
@@ -294,7 +309,7 @@ impl PlanRequest {
             seed: seed("search.seed", s.seed, errors),
             temperature,
             prior: Prior::Policy,
-            time_limit: limits.time_limit,
+            step_budget: limits.search_steps,
             robust: None,
         }
     }

@@ -17,6 +17,9 @@ pub mod check;
 pub mod id;
 pub mod place;
 pub mod project;
+// The schema bounds of a heading in radians must be literals (±2π written out), which
+// clippy reads as an approximated constant.
+#[allow(clippy::approx_constant)]
 pub mod request;
 
 pub use answer::{
@@ -30,5 +33,5 @@ pub use project::Placement;
 pub use request::{
     AltitudeDto, AnswerPart, GeoOriginDto, MissionStateDto, PlanRequest, PositionGeo, PositionKm,
     SamStateDto, SearchRequest, SituationDto, UavStateDto, UncertaintyDto, UnitPosition,
-    DEFAULT_ALTITUDE_M, MAX_ALTITUDE_M,
+    DEFAULT_ALTITUDE_M, MAX_ALTITUDE_M, MIN_ALTITUDE_M,
 };

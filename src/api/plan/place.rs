@@ -2,9 +2,11 @@
 //! km or degrees, turned into map km once, with the origin that places them; a state's
 //! times turned into whole steps. Errors name the field as the client wrote it.
 
+use std::f64::consts::TAU;
+
 use super::request::{
     AltitudeDto, MissionStateDto, SituationDto, UavStateDto, UnitPosition, DEFAULT_ALTITUDE_M,
-    MAX_ALTITUDE_M,
+    MAX_ALTITUDE_M, MIN_ALTITUDE_M,
 };
 use crate::fields::FieldErrors;
 use crate::geo::GeoOrigin;
@@ -12,6 +14,11 @@ use crate::sim::situation::{SamNow, UavNow, Underway};
 use crate::sim::{Scenario, Situation};
 
 /// A whole number of steps of `dt_s` in `t_s`, or why not.
+/// `t_s` on its whole step of `dt_s` when it is one (as the check reads it), else as is.
+fn snapped(t_s: f64, dt_s: f64) -> f64 {
+    whole_steps(t_s, dt_s).map_or(t_s, |k| f64::from(k) * dt_s)
+}
+
 fn whole_steps(t_s: f64, dt_s: f64) -> Result<u32, String> {
     let k = (t_s / dt_s).round();
     if !t_s.is_finite()
@@ -47,7 +54,21 @@ impl UavStateDto {
                 );
                 0.0
             }
+            (Some(c), None) if !(-360.0..=360.0).contains(&c) => {
+                errors.push(
+                    format!("{at}.heading_compass_deg"),
+                    format!("must be compass degrees from -360 to 360 (got {c})"),
+                );
+                0.0
+            }
             (Some(c), None) => crate::sim::action::wrap_pi((90.0 - c).to_radians()),
+            (None, Some(r)) if !(-TAU..=TAU).contains(&r) => {
+                errors.push(
+                    format!("{at}.heading_math_rad"),
+                    format!("must be radians from -2π to 2π (got {r})"),
+                );
+                0.0
+            }
             (None, Some(r)) => r,
             (None, None) => {
                 if limited {
@@ -89,9 +110,15 @@ impl MissionStateDto {
         }
     }
 
-    /// The same state with every position in map km (the canonical form).
-    pub fn in_km(&self, s: &Situation) -> MissionStateDto {
+    /// The same state in its canonical form: every position in map km, and every time
+    /// on its whole step of `dt_s` (the check accepts `t_s` 80.00001 as step 20, so it
+    /// names the plan of 80).
+    pub fn in_km(&self, s: &Situation, dt_s: f64) -> MissionStateDto {
         let mut out = self.clone();
+        out.t_s = snapped(out.t_s, dt_s);
+        for m in &mut out.sams {
+            m.cooldown_s = m.cooldown_s.map(|t| snapped(t, dt_s));
+        }
         for (u, p) in out.uavs.iter_mut().zip(&s.uavs) {
             u.position = (*p).into();
         }
@@ -276,7 +303,7 @@ impl AltitudeDto {
         };
         let per_uav = matches!(a, Some(AltitudeDto::PerUav(_)));
         for (i, h) in v.iter().enumerate() {
-            if !(h.is_finite() && *h > 0.0 && *h <= MAX_ALTITUDE_M) {
+            if !(h.is_finite() && (MIN_ALTITUDE_M..=MAX_ALTITUDE_M).contains(h)) {
                 let field = if per_uav {
                     format!("altitude_m[{i}]")
                 } else {
@@ -284,7 +311,7 @@ impl AltitudeDto {
                 };
                 errors.push(
                     field,
-                    format!("must be above 0 and at most {MAX_ALTITUDE_M} m (got {h})"),
+                    format!("must be between {MIN_ALTITUDE_M} and {MAX_ALTITUDE_M} m above the start (got {h})"),
                 );
                 if !per_uav {
                     break;

@@ -100,11 +100,12 @@ pub struct MissionStateDto {
     /// Mission time now, s: a whole number of steps (`dt_s`, 4 s), below the step cap.
     #[schema(example = 80.0, minimum = 0.0, multiple_of = 4.0)]
     pub t_s: f64,
-    /// Every UAV, in the scenario's order (lost ones too, with `alive: false`).
-    #[schema(min_items = 1)]
+    /// Every UAV, in the scenario's order (lost ones too, with `alive: false`): two in
+    /// every scenario served today.
+    #[schema(min_items = 2, max_items = 2)]
     pub uavs: Vec<UavStateDto>,
-    /// Every SAM, in the scenario's order (destroyed ones too).
-    #[schema(min_items = 1)]
+    /// Every SAM, in the scenario's order (destroyed ones too): one today.
+    #[schema(min_items = 1, max_items = 1)]
     pub sams: Vec<SamStateDto>,
 }
 
@@ -114,13 +115,15 @@ pub struct MissionStateDto {
 pub struct UavStateDto {
     /// Where it is now, in km or in latitude and longitude.
     pub position: UnitPosition,
-    /// Heading flown now, compass degrees [0, 360). Give this or `heading_math_rad`;
-    /// needed under flight limits (a UAV turns from there; for a lost UAV, the heading
-    /// it last flew, which the fixed-wing policies still see).
-    #[schema(example = 45.0)]
+    /// Heading flown now, compass degrees (clockwise from north; −360 to 360, taken
+    /// modulo a turn). Give this or `heading_math_rad`; needed under flight limits (a
+    /// UAV turns from there; for a lost UAV, the heading it last flew, which the
+    /// fixed-wing policies still see).
+    #[schema(example = 45.0, minimum = -360.0, maximum = 360.0)]
     pub heading_compass_deg: Option<f64>,
-    /// Heading flown now, math radians (counter-clockwise from east): what the plan's
-    /// decisions report, so that a state read off a plan re-plans exactly.
+    /// Heading flown now, math radians (counter-clockwise from east; −2π to 2π): what
+    /// the plan's decisions report, so that a state read off a plan re-plans exactly.
+    #[schema(minimum = -6.283185307179586, maximum = 6.283185307179586)]
     pub heading_math_rad: Option<f64>,
     /// Speed flown now, m/s; needed under flight limits (for a lost UAV, the speed it
     /// last flew).
@@ -150,10 +153,12 @@ pub struct SamStateDto {
 pub struct SituationDto {
     /// UAV start positions in the scenario's order (`fighter-jammer`: fighter, jammer;
     /// `fighter-decoy`: fighter, decoy), each in km or in latitude and longitude.
-    #[schema(min_items = 1)]
+    /// Every scenario served today has two UAVs (`GET /scenarios`).
+    #[schema(min_items = 2, max_items = 2)]
     pub uavs: Vec<UnitPosition>,
-    /// SAM positions, each in km or in latitude and longitude.
-    #[schema(min_items = 1)]
+    /// SAM positions, each in km or in latitude and longitude. Every scenario served
+    /// today has one SAM.
+    #[schema(min_items = 1, max_items = 1)]
     pub sams: Vec<UnitPosition>,
 }
 
@@ -202,6 +207,9 @@ impl<'de> Deserialize<'de> for AltitudeDto {
 pub const DEFAULT_ALTITUDE_M: f64 = 1000.0;
 /// Highest altitude accepted, m.
 pub const MAX_ALTITUDE_M: f64 = 20_000.0;
+/// Lowest altitude accepted, m above the start: below it a mission would fly into
+/// whatever stands on the ground (and `1e-300` is no altitude anyone means).
+pub const MIN_ALTITUDE_M: f64 = 10.0;
 
 /// A planning request.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -230,11 +238,13 @@ pub struct PlanRequest {
     pub state: Option<MissionStateDto>,
     /// Step cap (default the scenario's 1000; at most the server's limit).
     #[schema(example = 1000, minimum = 1)]
+    #[serde(default, deserialize_with = "whole")]
     pub max_steps: Option<u32>,
     /// `true` (default): the policy mean. `false`: sample from the policy with `seed`.
     pub deterministic: Option<bool>,
     /// Seed of the sampled actions when `deterministic` is false (0 to 2⁶³ − 1).
     #[schema(minimum = 0, maximum = 9_223_372_036_854_775_807_i64)]
+    #[serde(default, deserialize_with = "whole")]
     pub seed: Option<u64>,
     /// Where the map's (0, 0) corner is on the Earth. Needed for GeoJSON and the
     /// ground-station files unless a unit is given in degrees (then it defaults to the
@@ -287,13 +297,16 @@ pub struct SearchRequest {
     pub mode: Option<SearchMode>,
     /// Candidates per iteration (default 64; at most the server's limit).
     #[schema(minimum = 1, example = 64)]
+    #[serde(default, deserialize_with = "whole")]
     pub candidates: Option<u32>,
     /// Iterations at most (default 8; at most the server's limit).
     #[schema(minimum = 1, example = 8)]
+    #[serde(default, deserialize_with = "whole")]
     pub iterations: Option<u32>,
     /// Seed of the candidates (0 to 2⁶³ − 1; default 0). The same request gives the
     /// same plan.
     #[schema(minimum = 0, maximum = 9_223_372_036_854_775_807_i64)]
+    #[serde(default, deserialize_with = "whole")]
     pub seed: Option<u64>,
     /// Multiplies the policy's own action noise for the first candidates (default 3,
     /// at most 20).
@@ -314,9 +327,11 @@ pub struct UncertaintyDto {
     pub uav_pos_std_km: f64,
     /// Monte-Carlo samples (default 64; at most the server's limit).
     #[schema(minimum = 1, example = 64)]
+    #[serde(default, deserialize_with = "whole")]
     pub samples: Option<u32>,
     /// Seed of the samples (default 0).
     #[schema(minimum = 0, maximum = 9_223_372_036_854_775_807_i64)]
+    #[serde(default, deserialize_with = "whole")]
     pub seed: Option<u64>,
 }
 
@@ -363,4 +378,46 @@ impl From<GeoOrigin> for GeoOriginDto {
             lon_deg: o.lon_deg(),
         }
     }
+}
+
+/// A whole number of an optional integer field. JSON has one number type and JSON
+/// Schema counts `383.0` as the integer 383, so the check accepts what the OpenAPI
+/// document's `"type": "integer"` promises; `383.5`, a negative number or one past the
+/// field's range is refused with a message that says so.
+fn whole<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Whole,
+{
+    let Some(n) = Option::<serde_json::Number>::deserialize(d)? else {
+        return Ok(None);
+    };
+    let integral = n.as_u64().or_else(|| {
+        // Below 2^64 and integral, the cast is exact.
+        n.as_f64()
+            .filter(|f| *f >= 0.0 && f.fract() == 0.0 && *f < 18_446_744_073_709_551_616.0)
+            .map(|f| f as u64)
+    });
+    integral
+        .and_then(|u| T::try_from(u).ok())
+        .map(Some)
+        .ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "expected a whole number from 0 to {}, got {n}",
+                T::MAX
+            ))
+        })
+}
+
+/// The integer types of the request's fields, with their largest value for messages.
+trait Whole: TryFrom<u64> {
+    const MAX: u64;
+}
+
+impl Whole for u32 {
+    const MAX: u64 = u32::MAX as u64;
+}
+
+impl Whole for u64 {
+    const MAX: u64 = u64::MAX;
 }

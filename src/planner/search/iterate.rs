@@ -43,11 +43,11 @@ impl SearchJob {
 
     /// The next iteration's candidates, or the winner once the search is over.
     pub(super) fn next_iteration(&mut self, mut cem: Box<Cem>) -> Stage {
-        let t0 = self.t0.expect("searching");
         let over = cem.it >= cem.opts.iterations.max(1)
             || (cem.opts.mode == SearchMode::Auto
                 && cem.best.as_ref().is_some_and(|b| b.1.succeeded()));
-        if !over && cem.opts.time_limit.is_some_and(|l| t0.elapsed() >= l) {
+        let spent = self.report().steps;
+        if !over && cem.opts.step_budget.is_some_and(|b| spent >= b) {
             self.report().cut_short = true;
         } else if !over {
             let sc = self.mission.scenario();
@@ -125,6 +125,7 @@ impl SearchJob {
         report.iterations += 1;
         report.candidates += k;
         report.succeeded += summaries.iter().filter(|s| s.succeeded()).count();
+        report.steps += summaries.iter().map(|s| u64::from(s.steps)).sum::<u64>();
         let ranks: Vec<Rank> = (0..k).map(|i| Rank::of(&summaries[i], probs[i])).collect();
         let mut order: Vec<usize> = (0..k).collect();
         order.sort_by(|&a, &b| {

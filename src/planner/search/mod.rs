@@ -25,8 +25,11 @@
 //! paper's §1, made measurable.
 //!
 //! Deterministic: the same mission, controller and options give the same plan, bit for
-//! bit. The candidate count is the budget that decides the answer; a wall-clock limit
-//! may cut a search short, and the report then says so.
+//! bit, whatever the threads, the batching or the load. The budget that decides the
+//! answer is work, never time: candidates × iterations, and optionally a step budget
+//! ([`SearchOptions::step_budget`]) checked as each iteration starts, so a search it
+//! cuts short is cut at the same iteration every time (the report says so). Wall time
+//! can only end a job from outside, by cancelling it, which gives no plan at all.
 
 //! # Layout
 //! Files import down this list, never up; this module only declares and re-exports.

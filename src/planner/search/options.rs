@@ -68,9 +68,12 @@ pub struct SearchOptions {
     pub temperature: f32,
     /// The policy as prior, or none.
     pub prior: Prior,
-    /// A wall-clock limit; when it cuts the search short the answer says so (and is
-    /// then no longer determined by the request alone).
-    pub time_limit: Option<Duration>,
+    /// Most simulator steps the job's search candidates may run, counted as they are
+    /// flown. It is checked when an iteration starts, so a search it stops stops at the
+    /// same iteration whatever the machine, the threads or the load: the plan stays a
+    /// function of the request (the answer says `cut_short`). `None`: no budget but
+    /// candidates × iterations.
+    pub step_budget: Option<u64>,
     /// Rank successful candidates by their estimated success probability under this
     /// uncertainty first (`best` mode).
     pub robust: Option<Uncertainty>,
@@ -85,7 +88,7 @@ impl Default for SearchOptions {
             seed: 0,
             temperature: 3.0,
             prior: Prior::Policy,
-            time_limit: None,
+            step_budget: None,
             robust: None,
         }
     }
@@ -117,8 +120,10 @@ pub struct SearchReport {
     pub winner: Option<CandidateId>,
     /// How the deterministic rollout ended, and after how many steps.
     pub deterministic: (Outcome, u32),
-    /// Whether the wall-clock limit stopped the search before its budget.
+    /// Whether the step budget stopped the search before its iterations were done.
     pub cut_short: bool,
+    /// Simulator steps the search's candidates ran (what the step budget counts).
+    pub steps: u64,
     /// Time spent searching (0 when no search ran).
     pub compute: Duration,
 }
@@ -135,6 +140,7 @@ impl SearchReport {
             winner: None,
             deterministic: (plan.outcome.clone(), plan.steps),
             cut_short: false,
+            steps: 0,
             compute: Duration::ZERO,
         }
     }
@@ -170,6 +176,35 @@ impl Actions {
     /// Whether the actions are the policy's mean.
     pub fn is_mean(&self) -> bool {
         matches!(self, Actions::Mean(_))
+    }
+
+    /// The most simulator steps a job taking these actions can run on a mission of
+    /// `max_steps`, estimating its success under `uncertainty` at the end: every
+    /// rollout it may fly, each at its full length. The service admits plans by it, so
+    /// the work admitted at once is bounded before any of it starts.
+    pub fn worst_case_steps(&self, max_steps: u32, uncertainty: Option<&Uncertainty>) -> u64 {
+        let per = u64::from(max_steps);
+        let samples = |u: Option<&Uncertainty>| u.map_or(0, |u| u.samples as u64);
+        // The deterministic (or sampled) rollout, then the closed- and open-loop samples.
+        let mut rollouts = 1 + 2 * samples(uncertainty);
+        let Actions::Mean(o) = self else {
+            return rollouts.saturating_mul(per);
+        };
+        if o.mode == SearchMode::None {
+            return rollouts.saturating_mul(per);
+        }
+        let phases: u64 = if o.mode == SearchMode::Best { 2 } else { 1 };
+        let iterations = phases * o.iterations.max(1) as u64;
+        let k = o.candidates.max(1) as u64;
+        // Each winner flown again; under `robust`, up to 8 candidates an iteration
+        // flown and sampled to rank them.
+        rollouts += phases + iterations * 8 * (1 + samples(o.robust.as_ref()));
+        let candidates = iterations.saturating_mul(k).saturating_mul(per);
+        // The budget is checked as an iteration starts: one more may run past it.
+        let candidates = o.step_budget.map_or(candidates, |b| {
+            candidates.min(b.saturating_add(k.saturating_mul(per)))
+        });
+        rollouts.saturating_mul(per).saturating_add(candidates)
     }
 }
 

@@ -4,13 +4,13 @@
 //!
 //! * [`tokens`] — the accepted bearer tokens.
 //! * [`registry`] — the loaded models and each scenario's default.
-//! * [`state`] — `AppState`, everything the handlers share.
-//! * [`job`] — `PlanJob`: a checked request with its model resolved.
+//! * [`app_state`] — `AppState`, everything the handlers share.
+//! * [`plan_job`] — `PlanJob`: a checked request with its model resolved.
 //! * [`planning`] — admits a job, hands it to the engine, counts its plan; other CPU
 //!   work on the blocking pool under the same limits.
 
-pub mod job;
+pub mod app_state;
+pub mod plan_job;
 pub mod planning;
 pub mod registry;
-pub mod state;
 pub mod tokens;

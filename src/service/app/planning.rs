@@ -1,5 +1,6 @@
 //! The application layer between the handlers and the planner. A planning job is
-//! admitted (503 beyond `max_in_flight`), handed to the engine ([`crate::service::compute::batch_engine`]),
+//! admitted (503 beyond `max_in_flight`; then in arrival order by the work it may do,
+//! waiting while the work admitted is at its bound), handed to the engine ([`crate::service::compute::batch_engine`]),
 //! which steps it with every other job in flight, and its plan counted in the metrics;
 //! other CPU work (pictures) runs on tokio's blocking pool under the admission and
 //! worker limits. CPU work never runs on the async threads.
@@ -11,8 +12,8 @@ use tokio::sync::OwnedSemaphorePermit;
 use crate::planner::robust::Robustness;
 use crate::planner::search::{JobExtras, SearchJob, Searched};
 use crate::planner::Cancel;
-use crate::service::app::job::PlanJob;
-use crate::service::app::state::AppState;
+use crate::service::app::app_state::AppState;
+use crate::service::app::plan_job::PlanJob;
 use crate::service::error::ApiError;
 use crate::service::metrics::RateLimited;
 
@@ -82,6 +83,27 @@ fn admit(state: &AppState) -> Result<OwnedSemaphorePermit, ApiError> {
     })
 }
 
+/// Admission by work: waits, in arrival order, until the plan's worst-case steps fit
+/// beside the plans running (the request timeout bounds the wait: 408). A plan never
+/// asks for more than the whole capacity, so every plan the limits allow can run.
+async fn admit_work(state: &AppState, job: &PlanJob) -> Result<OwnedSemaphorePermit, ApiError> {
+    let steps = job.plan.actions.worst_case_steps(
+        job.plan.mission.scenario().max_steps,
+        job.plan.uncertainty.as_ref(),
+    );
+    let permits = steps.clamp(1, u64::from(state.work_capacity)) as u32;
+    let t0 = Instant::now();
+    let _waiting = Gauged::new("sead_plans_waiting");
+    let permit = state
+        .work
+        .clone()
+        .acquire_many_owned(permits)
+        .await
+        .map_err(|e| ApiError::Internal(e.to_string()))?;
+    metrics::histogram!("sead_admission_wait_seconds").record(t0.elapsed().as_secs_f64());
+    Ok(permit)
+}
+
 /// Load shedding is expected behaviour under overload: counted, and logged at most once
 /// a second with the number refused since the last line.
 fn shed() {
@@ -114,26 +136,28 @@ impl Drop for CancelOnDrop {
     }
 }
 
-/// Counts a plan admitted and not yet answered for as long as it lives.
-struct InFlight;
+/// Counts one in a gauge for as long as it lives.
+struct Gauged(&'static str);
 
-impl InFlight {
-    fn new() -> InFlight {
-        metrics::gauge!("sead_plans_in_flight").increment(1.0);
-        InFlight
+impl Gauged {
+    fn new(name: &'static str) -> Gauged {
+        metrics::gauge!(name).increment(1.0);
+        Gauged(name)
     }
 }
 
-impl Drop for InFlight {
+impl Drop for Gauged {
     fn drop(&mut self) {
-        metrics::gauge!("sead_plans_in_flight").decrement(1.0);
+        metrics::gauge!(self.0).decrement(1.0);
     }
 }
 
 /// Plans `job` on the engine, then records the metrics and the log line.
 pub async fn plan(state: &AppState, job: PlanJob) -> Result<Planned, ApiError> {
     let _admitted = admit(state)?;
-    let _in_flight = InFlight::new();
+    // A plan admitted and not yet answered.
+    let _in_flight = Gauged::new("sead_plans_in_flight");
+    let _work = admit_work(state, &job).await?;
     let log_std = job.policy.meta().log_std.clone();
     let extras = JobExtras {
         uncertainty: job.plan.uncertainty.clone(),
@@ -167,8 +191,9 @@ pub async fn plan(state: &AppState, job: PlanJob) -> Result<Planned, ApiError> {
         "reason" => failure.unwrap_or(""),
     )
     .increment(1);
+    // The plan's own steps and its search's candidates.
     metrics::counter!("sead_steps_simulated_total")
-        .increment((plan.steps - plan.start_step) as u64);
+        .increment((plan.steps - plan.start_step) as u64 + searched.report.steps);
     if searched.report.searched {
         metrics::counter!("sead_searches_total", "mode" => searched.report.mode.as_str(),
             "outcome" => plan.outcome.status().as_str())

@@ -1,4 +1,8 @@
-//! The accepted bearer tokens, kept as SHA-256 hashes and compared in constant time.
+//! The accepted bearer tokens, kept as SHA-256 hashes and compared in constant time,
+//! and their store, which reads the tokens file again on `SIGHUP`.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, RwLock};
 
 use sha2::{Digest, Sha256};
 use subtle::ConstantTimeEq;
@@ -35,4 +39,76 @@ impl Tokens {
         }
         ok.into()
     }
+}
+
+/// Where the tokens come from: the tokens file (read again on `SIGHUP`) and the single
+/// token of `SEAD_AUTH_TOKEN`, and the tokens accepted now.
+#[derive(Debug)]
+pub struct TokenStore {
+    file: Option<PathBuf>,
+    token: Option<String>,
+    current: RwLock<Arc<Tokens>>,
+}
+
+impl TokenStore {
+    /// The store of `file` and `token`; `None` when neither is given (authentication
+    /// off). An unreadable file, or no token at all, is an error: a server asked to
+    /// authenticate must not start open, nor locked.
+    pub fn open(
+        file: Option<PathBuf>,
+        token: Option<String>,
+    ) -> Result<Option<TokenStore>, String> {
+        if file.is_none() && token.is_none() {
+            return Ok(None);
+        }
+        let tokens = read(file.as_deref(), token.as_deref())?;
+        Ok(Some(TokenStore {
+            file,
+            token,
+            current: RwLock::new(Arc::new(tokens)),
+        }))
+    }
+
+    /// The tokens accepted now.
+    pub fn current(&self) -> Arc<Tokens> {
+        self.current
+            .read()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+
+    /// Reads the tokens file again and, if it reads and holds a token, accepts its
+    /// tokens (and `SEAD_AUTH_TOKEN`'s) from the next request on: the swap is one
+    /// pointer, so a request sees the old set or the new one, never a mix. Otherwise
+    /// keeps the tokens in use and says why. Gives the number of tokens accepted.
+    pub fn reload(&self) -> Result<usize, String> {
+        let tokens = read(self.file.as_deref(), self.token.as_deref())?;
+        let n = tokens.0.len();
+        *self.current.write().unwrap_or_else(|e| e.into_inner()) = Arc::new(tokens);
+        Ok(n)
+    }
+
+    /// The tokens file, if there is one.
+    pub fn file(&self) -> Option<&Path> {
+        self.file.as_deref()
+    }
+}
+
+/// The tokens of `file` and `token` together; an error if the file does not read or
+/// there is no token.
+fn read(file: Option<&Path>, token: Option<&str>) -> Result<Tokens, String> {
+    let mut all = String::new();
+    if let Some(path) = file {
+        all = std::fs::read_to_string(path)
+            .map_err(|e| format!("reading token file {}: {e}", path.display()))?;
+    }
+    if let Some(t) = token {
+        all.push('\n');
+        all.push_str(t);
+    }
+    let tokens = Tokens::new(all.lines());
+    if tokens.is_empty() {
+        return Err("authentication is configured but no token was given".into());
+    }
+    Ok(tokens)
 }

@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::oneshot;
 
-use super::stats::{count_outcome, Stats};
+use super::tally::{count_outcome, Stats};
 use crate::planner::robust::Robustness;
 use crate::planner::search::{SearchJob, Searched};
 use crate::planner::step::{Need, Stepper};
@@ -163,7 +163,6 @@ fn run(rx: Receiver<Submitted>, cfg: EngineConfig, load: &AtomicUsize, stats: &S
                 Err(RecvTimeoutError::Disconnected) => open = false,
             }
         }
-        metrics::gauge!("sead_rollouts_in_flight").set(active.len() as f64);
         // Every job's rows, by model; jobs that finish (or fail) are answered.
         let mut groups: Vec<Group> = Vec::new();
         let mut finished: Vec<(usize, JobOutput)> = Vec::new();
@@ -242,16 +241,19 @@ fn run(rx: Receiver<Submitted>, cfg: EngineConfig, load: &AtomicUsize, stats: &S
         for (i, out) in finished {
             let mut a = active.swap_remove(i);
             load.fetch_sub(1, Ordering::Relaxed);
+            metrics::gauge!("sead_rollouts_in_flight").decrement(1.0);
             count_outcome(stats, &out.as_ref().map(|_| ()));
             if let Some(done) = a.done.take() {
                 let _ = done.send(out);
             }
         }
     }
-    metrics::gauge!("sead_rollouts_in_flight").set(0.0);
 }
 
+/// A job taken on by an engine thread. Each thread adds its own jobs to the one gauge
+/// (and takes them off as they finish), so the gauge is the sum over the threads.
 fn admit(s: Submitted) -> Active {
+    metrics::gauge!("sead_rollouts_in_flight").increment(1.0);
     Active {
         job: Some(s.job),
         model: s.model,

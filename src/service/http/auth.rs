@@ -8,7 +8,7 @@ use axum::http::header;
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 
-use crate::service::app::state::AppState;
+use crate::service::app::app_state::AppState;
 use crate::service::error::ApiError;
 
 /// The token of an `Authorization: Bearer <token>` value: the scheme is
@@ -28,7 +28,8 @@ pub async fn require_auth(
     req: Request<Body>,
     next: Next,
 ) -> Response {
-    if let Some(tokens) = &state.tokens {
+    if let Some(store) = &state.tokens {
+        let tokens = store.current();
         let token = req
             .headers()
             .get(header::AUTHORIZATION)

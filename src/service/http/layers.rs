@@ -1,14 +1,14 @@
 //! Router-wide middleware that is not error mapping or metrics: the security headers
-//! every answer carries, and the refusal of a body declared too large before any of it
-//! is read.
+//! every answer carries, the refusal of a body declared too large before any of it is
+//! read, and of content and transfer codings the server does not decode.
 
 use axum::body::Body;
 use axum::extract::{Request, State};
-use axum::http::{header, HeaderValue};
+use axum::http::{header, HeaderMap, HeaderValue};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 
-use crate::service::error::ApiError;
+use crate::service::error::{clip, ApiError};
 
 /// The interactive docs' policy: Swagger UI's own scripts and styles (it styles inline),
 /// nothing from elsewhere, never in a frame.
@@ -55,4 +55,34 @@ pub async fn refuse_oversized(
         return ApiError::TooLarge.into_response();
     }
     next.run(req).await
+}
+
+/// 415 for a body in a content coding other than `identity` (the server decodes none:
+/// a gzip body read as JSON would be nonsense, and a plain body labelled gzip is a
+/// client bug), 501 for a transfer coding other than `chunked` (hyper decodes only
+/// that one), before anything reads the body.
+pub async fn refuse_codings(req: Request<Body>, next: Next) -> Response {
+    if let Some(refusal) = unsupported_coding(req.headers()) {
+        return refusal.into_response();
+    }
+    next.run(req).await
+}
+
+fn unsupported_coding(headers: &HeaderMap) -> Option<ApiError> {
+    let first_other = |name: header::HeaderName, known: &str| -> Option<String> {
+        headers
+            .get_all(name)
+            .iter()
+            .flat_map(|v| {
+                String::from_utf8_lossy(v.as_bytes())
+                    .split(',')
+                    .map(|c| c.trim().to_ascii_lowercase())
+                    .collect::<Vec<_>>()
+            })
+            .find(|c| !c.is_empty() && c != known)
+    };
+    if let Some(c) = first_other(header::CONTENT_ENCODING, "identity") {
+        return Some(ApiError::ContentCoding(clip(&c)));
+    }
+    first_other(header::TRANSFER_ENCODING, "chunked").map(|c| ApiError::TransferCoding(clip(&c)))
 }

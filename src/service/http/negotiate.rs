@@ -5,7 +5,7 @@ use axum::http::{header, HeaderMap};
 use serde::Deserialize;
 use utoipa::ToSchema;
 
-use crate::api::ground::Firmware;
+use crate::api::ground::{End, Firmware};
 use crate::service::error::ApiError;
 
 /// Media type of GeoJSON (RFC 7946).
@@ -94,10 +94,37 @@ pub struct PlanQuery {
     /// `Accept: application/geo+json` asks for GeoJSON too.
     pub format: Option<PlanFormat>,
     /// For `qgc` and `wpl`: the UAV, by index (`0`) or role (`fighter`); default 0.
-    #[param(example = "fighter")]
+    /// Refused (400) with the other formats. No example value: a client filling the
+    /// form from examples would send it with the default format and be refused.
+    #[param(pattern = "^([0-9]+|fighter|jammer|decoy)$")]
     pub uav: Option<String>,
     /// For `qgc`: the autopilot firmware, `px4` (default) or `ardupilot`.
     pub firmware: Option<Firmware>,
+    /// For `qgc` and `wpl`: how the UAV's mission ends after its last waypoint: `rtl`
+    /// (return to launch; the default for fighters and jammers), `loiter` (circle the
+    /// last point; the default for a decoy, at its expected loss point) or `none`.
+    /// No effect on the other formats (nor have the three below).
+    pub end: Option<End>,
+    /// For `qgc` and `wpl`: give the file of a plan that does not succeed (failure or
+    /// truncated; its file name then ends with the outcome) instead of a 409.
+    pub allow_unsuccessful: Option<bool>,
+    /// For `qgc` and `wpl`: the acceptance radius of every waypoint, m (default 100,
+    /// 10 to 5000). No leg of the file is shorter: closer turn points are merged, the
+    /// plan's timing kept by the legs' speeds and holds.
+    #[param(minimum = 10.0, maximum = 5000.0)]
+    pub acceptance_radius_m: Option<f64>,
+    /// For `qgc` and `wpl`: start the mission with a takeoff at home to this altitude,
+    /// m above home (10 to 20000); without it the file starts in the air, where the
+    /// plan starts.
+    #[param(minimum = 10.0, maximum = 20000.0)]
+    pub takeoff_alt_m: Option<f64>,
+    /// For `qgc` and `wpl`: home, the launch point, as `lat,lon` degrees (WGS 84):
+    /// where a return to launch goes and a takeoff starts. Default: where the plan
+    /// starts, which on a re-plan from a state is the UAV's position then.
+    #[param(
+        pattern = r"^-?(90(\.0+)?|[1-8]?[0-9](\.[0-9]+)?),-?(180(\.0+)?|(1[0-7][0-9]|[1-9]?[0-9])(\.[0-9]+)?)$"
+    )]
+    pub home: Option<String>,
 }
 
 /// The form of a `POST /plan` answer: the query's `format` if given, else the one of

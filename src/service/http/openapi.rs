@@ -2,17 +2,19 @@
 //! committed `openapi/openapi.json` must equal it (a test checks); regenerate with
 //! `cargo run -- openapi > openapi/openapi.json`.
 
+use utoipa::openapi::schema::{AllOfBuilder, AnyOfBuilder, ObjectBuilder, OneOfBuilder, Type};
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+use utoipa::openapi::{Ref, RefOr, Schema};
 use utoipa::{Modify, OpenApi};
 
 use crate::api::geojson::{Feature, Geometry, PlanGeoJson, Properties};
-use crate::api::ground::Firmware;
+use crate::api::ground::{End, Firmware};
 use crate::api::plan::{
     AltitudeDto, CommandDto, DecisionDto, EventDto, GeoOriginDto, MissionStateDto, ModelRef,
     OutcomeDto, PlanRequest, PlanResponse, PositionGeo, PositionKm, RouteDto, SamStateDto,
     SituationDto, TrackDto, TrackPoint, UavStateDto, UnitPosition, Waypoint,
 };
-use crate::api::scenario::{FlightLimitsInfo, SamInfo, ScenarioInfo, ScenarioList, UavInfo};
+use crate::api::scenarios::{FlightLimitsInfo, SamInfo, ScenarioInfo, ScenarioList, UavInfo};
 use crate::fields::FieldError;
 use crate::service::error::Problem;
 use crate::service::http::dto::{Health, ModelInfoDto, ModelList};
@@ -28,6 +30,55 @@ impl Modify for BearerAuth {
             "bearer",
             SecurityScheme::Http(HttpBuilder::new().scheme(HttpAuthScheme::Bearer).build()),
         );
+    }
+}
+
+/// The two choices of a plan request that its fields alone cannot state: exactly one
+/// of `situation` and `state` (a plan from t = 0, or the rest of a mission under way),
+/// and at least one of `scenario` and `model`. The check (`api::plan::check`) enforces
+/// both; stated here, generated clients and fuzzers send requests it accepts. A field
+/// given as `null` counts as absent, as it does in the check: each branch requires its
+/// field to be present *and* of its type.
+struct PlanRequestChoices;
+
+impl Modify for PlanRequestChoices {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        let components = openapi.components.get_or_insert_with(Default::default);
+        let Some(RefOr::T(fields)) = components.schemas.remove("PlanRequest") else {
+            unreachable!("PlanRequest is a component schema")
+        };
+        let present = |field: &str, schema: RefOr<Schema>| -> Schema {
+            ObjectBuilder::new()
+                .required(field)
+                .property(field, schema)
+                .build()
+                .into()
+        };
+        let text = || -> RefOr<Schema> { ObjectBuilder::new().schema_type(Type::String).into() };
+        let start = OneOfBuilder::new()
+            .item(present(
+                "situation",
+                Ref::from_schema_name("SituationDto").into(),
+            ))
+            .item(present(
+                "state",
+                Ref::from_schema_name("MissionStateDto").into(),
+            ));
+        let who = AnyOfBuilder::new()
+            .item(present("scenario", text()))
+            .item(present("model", text()));
+        let description = match &fields {
+            Schema::Object(o) => o.description.clone(),
+            _ => unreachable!("PlanRequest is an object"),
+        };
+        let request = AllOfBuilder::new()
+            .item(fields)
+            .item(start)
+            .item(who)
+            .description(description);
+        components
+            .schemas
+            .insert("PlanRequest".into(), Schema::from(request).into());
     }
 }
 
@@ -55,10 +106,10 @@ impl Modify for BearerAuth {
         PlanRequest, SituationDto, PositionKm, PlanResponse, ModelRef, OutcomeDto, DecisionDto, CommandDto, TrackDto,
         TrackPoint, RouteDto, Waypoint, EventDto, ModelList, ModelInfoDto, Health, Problem, FieldError,
         GeoOriginDto, PlanFormat, PlanGeoJson, Feature, Geometry, Properties, ScenarioList,
-        ScenarioInfo, UavInfo, SamInfo, UnitPosition, PositionGeo, AltitudeDto, Firmware,
+        ScenarioInfo, UavInfo, SamInfo, UnitPosition, PositionGeo, AltitudeDto, Firmware, End,
         MissionStateDto, UavStateDto, SamStateDto, FlightLimitsInfo
     )),
-    modifiers(&BearerAuth),
+    modifiers(&BearerAuth, &PlanRequestChoices),
     tags(
         (name = "planning", description = "Mission planning"),
         (name = "models", description = "Loaded policies"),

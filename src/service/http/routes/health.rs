@@ -6,7 +6,7 @@ use axum::http::header;
 use axum::response::IntoResponse;
 use axum::Json;
 
-use crate::service::app::state::AppState;
+use crate::service::app::app_state::AppState;
 use crate::service::error::{ApiError, Problem};
 use crate::service::http::dto::Health;
 

@@ -1,13 +1,14 @@
 //! `GET /models` and `GET /models/{name}`: the loaded policies, their contract and
 //! held-out evaluation.
 
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::Json;
 
 use crate::policy::OnnxPolicy;
-use crate::service::app::state::AppState;
+use crate::service::app::app_state::AppState;
 use crate::service::error::{ApiError, Problem};
 use crate::service::http::dto::{ModelInfoDto, ModelList};
+use crate::service::http::extract::AppPath;
 
 fn model_info(state: &AppState, p: &OnnxPolicy) -> ModelInfoDto {
     let m = p.meta();
@@ -52,6 +53,7 @@ pub async fn list_models(State(state): State<AppState>) -> Json<ModelList> {
     params(("name" = String, Path, description = "Model name")),
     responses(
         (status = 200, description = "The model", body = ModelInfoDto),
+        (status = 400, description = "The name does not decode (not UTF-8)", body = Problem, content_type = "application/problem+json"),
         (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such model", body = Problem, content_type = "application/problem+json"),
     ),
@@ -59,7 +61,7 @@ pub async fn list_models(State(state): State<AppState>) -> Json<ModelList> {
 )]
 pub async fn get_model(
     State(state): State<AppState>,
-    Path(name): Path<String>,
+    AppPath(name): AppPath<String>,
 ) -> Result<Json<ModelInfoDto>, ApiError> {
     state
         .registry

@@ -6,15 +6,15 @@ use axum::http::{header, HeaderMap};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 
-use crate::api::ground::{uav_index, Firmware, GroundMission};
+use crate::api::ground::{uav_index, FileOptions, Firmware, GroundMission};
 use crate::api::plan::{ModelRef, PlanRequest, PlanResponse, RobustnessDto};
 use crate::api::PlanGeoJson;
 use crate::geo::GeoOrigin;
 use crate::planner::search::Searched;
 use crate::render::{picture_title, plan_svg, PlannedBy};
-use crate::service::app::job::PlanJob;
+use crate::service::app::app_state::AppState;
+use crate::service::app::plan_job::PlanJob;
 use crate::service::app::planning::{self, Planned};
-use crate::service::app::state::AppState;
 use crate::service::error::{ApiError, Problem};
 use crate::service::http::extract::{AppJson, AppQuery};
 use crate::service::http::negotiate::{picture_form, plan_form, AnswerForm, PlanQuery};
@@ -127,6 +127,7 @@ async fn plan_request(
             (String = "text/plain", example = json!("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t54.6597281\t10.7219032\t0\t1\n"))
         )),
         (status = 406, description = "The Accept header allows neither JSON nor GeoJSON", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "format=qgc or wpl of a plan that does not succeed, without allow_unsuccessful=true: the outcome is named", body = Problem, content_type = "application/problem+json"),
         PlanErrors,
     ),
     security((), ("bearer" = []))
@@ -138,21 +139,7 @@ pub async fn post_plan(
     AppJson(req): AppJson<PlanRequest>,
 ) -> Result<Response, ApiError> {
     let form = plan_form(&query, &headers)?;
-    if !matches!(form, AnswerForm::Qgc | AnswerForm::Wpl) && query.uav.is_some() {
-        return Err(ApiError::BadQuery(
-            "`uav` chooses the UAV of a ground-station file: use it with format=qgc or format=wpl"
-                .into(),
-        ));
-    }
-    if form != AnswerForm::Qgc && query.firmware.is_some() {
-        return Err(ApiError::BadQuery(
-            "`firmware` is for QGroundControl plans: use it with format=qgc".into(),
-        ));
-    }
-    let uav = match form {
-        AnswerForm::Qgc | AnswerForm::Wpl => Some(query.uav.clone()),
-        _ => None,
-    };
+    let ground = GroundFile::of(&query, form)?;
     let Planned {
         job,
         searched,
@@ -169,11 +156,7 @@ pub async fn post_plan(
             geojson_answer(&state, planned, origin, timing).await
         }
         (AnswerForm::Qgc | AnswerForm::Wpl, Some(origin)) => {
-            let which = GroundFile {
-                form,
-                uav: uav.flatten(),
-                firmware: query.firmware.unwrap_or_default(),
-            };
+            let which = ground.ok_or_else(|| ApiError::Internal("no ground file".into()))?;
             ground_answer(&state, planned, origin, which, timing).await
         }
         (AnswerForm::GeoJson | AnswerForm::Qgc | AnswerForm::Wpl, None) => {
@@ -237,6 +220,93 @@ struct GroundFile {
     uav: Option<String>,
     /// The QGroundControl plan's firmware.
     firmware: Firmware,
+    /// How the mission ends, and the acceptance radius.
+    options: FileOptions,
+    /// Give the file of a plan that does not succeed.
+    allow_unsuccessful: bool,
+}
+
+impl GroundFile {
+    /// The ground-station file `query` asks for with `form` (none for the other
+    /// forms: they refuse `uav` and `firmware`, and the file's other parameters have
+    /// no effect on them).
+    fn of(query: &PlanQuery, form: AnswerForm) -> Result<Option<GroundFile>, ApiError> {
+        if form != AnswerForm::Qgc && query.firmware.is_some() {
+            return Err(ApiError::BadQuery(
+                "`firmware` is for QGroundControl plans: use it with format=qgc".into(),
+            ));
+        }
+        // The numbers are checked whatever the form (the schema states their ranges);
+        // with another form than a ground file they have no effect.
+        let within = |name: &str, v: Option<f64>, lo: f64, hi: f64, unit: &str| match v {
+            Some(x) if !(lo..=hi).contains(&x) => Err(ApiError::BadQuery(format!(
+                "`{name}` must be between {lo} and {hi} {unit} (got {x})"
+            ))),
+            v => Ok(v),
+        };
+        let radius = within(
+            "acceptance_radius_m",
+            query.acceptance_radius_m,
+            10.0,
+            5000.0,
+            "m",
+        )?;
+        let takeoff = within(
+            "takeoff_alt_m",
+            query.takeoff_alt_m,
+            10.0,
+            20_000.0,
+            "m above home",
+        )?;
+        let home = query.home.as_deref().map(parse_home).transpose()?;
+        if !matches!(form, AnswerForm::Qgc | AnswerForm::Wpl) {
+            if query.uav.is_some() {
+                return Err(ApiError::BadQuery(
+                    "`uav` chooses the UAV of a ground-station file: use it with format=qgc or format=wpl"
+                        .into(),
+                ));
+            }
+            return Ok(None);
+        }
+        Ok(Some(GroundFile {
+            form,
+            uav: query.uav.clone(),
+            firmware: query.firmware.unwrap_or_default(),
+            options: FileOptions {
+                end: query.end,
+                acceptance_radius_m: radius.unwrap_or(FileOptions::default().acceptance_radius_m),
+                takeoff_alt_m: takeoff,
+                home,
+            },
+            allow_unsuccessful: query.allow_unsuccessful.unwrap_or(false),
+        }))
+    }
+}
+
+/// `lat,lon` degrees as a home position `[lat, lon]` (400 naming what is wrong).
+fn parse_home(s: &str) -> Result<[f64; 2], ApiError> {
+    let bad = |why: String| ApiError::BadQuery(format!("`home`: {why}"));
+    let (lat, lon) = s
+        .split_once(',')
+        .ok_or_else(|| bad("give it as lat,lon in degrees (54.66,10.72)".into()))?;
+    // Decimal degrees as the schema's pattern writes them: a sign, no leading zeros,
+    // no exponent.
+    let num = |v: &str| {
+        let digits = v.strip_prefix('-').unwrap_or(v);
+        let (int, frac) = digits.split_once('.').unwrap_or((digits, "0"));
+        let plain = |d: &str| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit());
+        if !(plain(int) && plain(frac) && (int == "0" || !int.starts_with('0'))) {
+            return Err(bad(format!("{v:?} is not decimal degrees")));
+        }
+        v.parse::<f64>()
+            .map_err(|_| bad(format!("{v:?} is not a number")))
+    };
+    let (lat, lon) = (num(lat)?, num(lon)?);
+    let errors = crate::geo::check_lat_lon(lat, lon);
+    match errors.iter().next() {
+        Some(e) => Err(bad(format!("{} {}", e.field, e.message))),
+        None => Ok([lat, lon]),
+    }
 }
 
 /// One UAV's ground-station file, as an attachment, built off the async threads.
@@ -248,6 +318,10 @@ async fn ground_answer(
     timing: (header::HeaderName, String),
 ) -> Result<Response, ApiError> {
     let i = uav_index(&job.plan.mission, which.uav.as_deref()).map_err(ApiError::BadQuery)?;
+    let outcome = &searched.plan.outcome;
+    if !outcome.is_success() && !which.allow_unsuccessful {
+        return Err(ApiError::Unsuccessful(outcome.caption()));
+    }
     let form = which.form;
     let (body, name) = planning::on_cpu(state, move || {
         let m = GroundMission::new(
@@ -256,14 +330,17 @@ async fn ground_answer(
             origin,
             &job.plan.place,
             i,
+            which.options,
         );
+        // A file of a plan that does not succeed says so in its name.
+        let ext = |e: &str| GroundMission::marked_ext(&searched.plan.outcome, e);
         if form == AnswerForm::Qgc {
             serde_json::to_vec_pretty(&m.to_qgc(which.firmware))
-                .map(|b| (b, m.file_name(&job.plan.plan_id, "plan")))
+                .map(|b| (b, m.file_name(&job.plan.plan_id, &ext("plan"))))
         } else {
             Ok((
                 m.to_wpl().into_bytes(),
-                m.file_name(&job.plan.plan_id, "waypoints"),
+                m.file_name(&job.plan.plan_id, &ext("waypoints")),
             ))
         }
     })

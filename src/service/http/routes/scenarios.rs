@@ -3,8 +3,8 @@
 use axum::extract::State;
 use axum::Json;
 
-use crate::api::scenario::{ScenarioInfo, ScenarioList};
-use crate::service::app::state::AppState;
+use crate::api::scenarios::{ScenarioInfo, ScenarioList};
+use crate::service::app::app_state::AppState;
 use crate::service::error::Problem;
 
 /// The scenarios served, with their units, ranges and nominal starts (what a front end

@@ -335,7 +335,7 @@ function showSearch(p) {
     const det = s.deterministic_outcome;
     const detText = det.caption;
     lines.push(`Search ${s.mode}: ${s.candidates} candidates in ${s.iterations} iterations, ` +
-      `${s.succeeded} succeeded, ${s.compute_ms.toFixed(1)} ms` + (s.cut_short ? " (cut short by the time limit)" : "") + ".");
+      `${s.succeeded} succeeded, ${s.compute_ms.toFixed(1)} ms` + (s.cut_short ? " (cut short by the step budget)" : "") + ".");
     lines.push(`The policy alone: ${detText} after ${s.deterministic_steps} steps` +
       (s.winner ? `; the plan is candidate ${s.winner.candidate} of iteration ${s.winner.iteration}.` : "; the plan is that rollout."));
   }

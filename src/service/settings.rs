@@ -3,6 +3,11 @@
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
+/// The default search step budget: about 5 s of one core's search on the machines the
+/// benchmarks name (docs/benchmarks.md), so the largest search a request may ask for
+/// answers well inside the request timeout.
+pub const DEFAULT_MAX_SEARCH_STEPS: u64 = 8_000_000;
+
 /// Configuration of `serve`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ServeConfig {
@@ -45,9 +50,18 @@ pub struct ServeConfig {
     /// Most Monte-Carlo samples a request's uncertainty may ask for.
     #[arg(long, env = "SEAD_MAX_UNCERTAINTY_SAMPLES", default_value_t = 1024)]
     pub max_uncertainty_samples: u32,
-    /// Wall-clock limit of one search, seconds; a search cut short says so.
-    #[arg(long, env = "SEAD_SEARCH_TIME_LIMIT_S", default_value_t = 5.0)]
-    pub search_time_limit_s: f64,
+    /// Simulator steps one plan's search may run; a search it stops says `cut_short`.
+    /// Work, not time: the same request is cut at the same iteration whatever the load,
+    /// so it always gets the same plan (0: no budget but candidates × iterations).
+    #[arg(long, env = "SEAD_MAX_SEARCH_STEPS", default_value_t = DEFAULT_MAX_SEARCH_STEPS)]
+    pub max_search_steps: u64,
+    /// Simulator steps the plans admitted at once may run at worst (a plan's worst case
+    /// is every rollout it may fly at its full step cap); a plan beyond it waits for
+    /// earlier ones to finish (until the request timeout: 408 with Retry-After), so a
+    /// few maximal searches queue instead of timing each other out. 0: the workers ×
+    /// the worst case of the largest plan the limits allow.
+    #[arg(long, env = "SEAD_MAX_STEPS_IN_FLIGHT", default_value_t = 0)]
+    pub max_steps_in_flight: u64,
     /// Most rows in one batched inference call of the engine.
     #[arg(long, env = "SEAD_MAX_BATCH", default_value_t = 1024)]
     pub max_batch: usize,
@@ -63,6 +77,16 @@ pub struct ServeConfig {
     /// Seconds a client has to send a request's headers once it has started sending.
     #[arg(long, env = "SEAD_HEADER_TIMEOUT_S", default_value_t = 10.0)]
     pub header_timeout_s: f64,
+    /// Seconds a client has to send a request's body once its headers are in (408
+    /// after that). Kept below the request timeout, so a slow body cannot hold a
+    /// connection, or a plan's place, for the whole of it.
+    #[arg(long, env = "SEAD_BODY_TIMEOUT_S", default_value_t = 5.0)]
+    pub body_timeout_s: f64,
+    /// A second listener for `/healthz`, `/readyz` and `/metrics` only, with
+    /// connections of its own: probes and scrapes never wait behind clients, even when
+    /// the main listener is at its connection cap. None: they are served on `addr` only.
+    #[arg(long, env = "SEAD_HEALTH_ADDR")]
+    pub health_addr: Option<SocketAddr>,
     /// Seconds an open connection may sit with no request in progress (keep-alive).
     #[arg(long, env = "SEAD_IDLE_TIMEOUT_S", default_value_t = 60.0)]
     pub idle_timeout_s: f64,
@@ -96,11 +120,14 @@ impl ServeConfig {
             max_search_candidates: 1024,
             max_search_iterations: 32,
             max_uncertainty_samples: 1024,
-            search_time_limit_s: 5.0,
+            max_search_steps: DEFAULT_MAX_SEARCH_STEPS,
+            max_steps_in_flight: 0,
             max_batch: 1024,
             batch_wait_us: 0,
             max_connections: 1024,
             header_timeout_s: 10.0,
+            body_timeout_s: 5.0,
+            health_addr: None,
             idle_timeout_s: 60.0,
             drain_s: 0.0,
             cors_origins: Vec::new(),

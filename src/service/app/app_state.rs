@@ -8,8 +8,8 @@ use tokio::sync::Semaphore;
 
 use crate::api::plan::Limits;
 use crate::service::app::registry::Registry;
-use crate::service::app::tokens::Tokens;
-use crate::service::compute::stats::Stats;
+use crate::service::app::tokens::TokenStore;
+use crate::service::compute::tally::Stats;
 
 /// Everything the handlers share.
 #[derive(Clone)]
@@ -22,6 +22,14 @@ pub struct AppState {
     /// worker). `try_acquire` failing means overload, answered 503 at once rather than
     /// queueing without bound.
     pub admission: Arc<Semaphore>,
+    /// Admission by work: one permit per simulator step a plan may run at worst
+    /// ([`Actions::worst_case_steps`](crate::planner::search::Actions::worst_case_steps),
+    /// at most `work_capacity`), waited for in arrival order, so the work admitted at
+    /// once is bounded and a few maximal searches queue instead of sharing the CPU until
+    /// they all time out.
+    pub work: Arc<Semaphore>,
+    /// The permits of `work`: the most a single plan takes.
+    pub work_capacity: u32,
     /// One permit per worker thread: caps the CPU tasks (pictures) running on the
     /// blocking pool. Plans run on the engine's threads, as many as there are workers.
     pub workers: Arc<Semaphore>,
@@ -29,8 +37,8 @@ pub struct AppState {
     pub limits: Limits,
     /// Admission limit (for messages).
     pub max_in_flight: usize,
-    /// Bearer tokens; `None` = authentication off.
-    pub tokens: Option<Tokens>,
+    /// Bearer tokens (read again on SIGHUP); `None` = authentication off.
+    pub tokens: Option<Arc<TokenStore>>,
     /// This service's own counts (the Prometheus metrics are process-wide).
     pub stats: Arc<Stats>,
     /// The planning engine: every plan's rollouts, batched across requests.
