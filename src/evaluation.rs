@@ -92,6 +92,10 @@ pub struct SetReport {
     pub shot_down: usize,
     /// Failures by leaving the map.
     pub left_map: usize,
+    /// Failures by coming within the clearance of a ready SAM's range (only with a
+    /// clearance; absent when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub too_close: usize,
     /// Episodes truncated at the step cap.
     pub truncated: usize,
     /// Mean steps of the successful episodes.
@@ -286,6 +290,7 @@ pub fn evaluate_planner(
             success: 0,
             success_rate: 0.0,
             shot_down: 0,
+            too_close: 0,
             left_map: 0,
             truncated: 0,
             mean_steps_to_success: None,
@@ -334,6 +339,7 @@ pub fn evaluate_planner(
                 Outcome::Failure { failure } => match failure.reason() {
                     FailureReason::LeftMap => r.left_map += 1,
                     FailureReason::ShotDown => r.shot_down += 1,
+                    FailureReason::TooClose => r.too_close += 1,
                 },
             }
         }
@@ -358,4 +364,8 @@ pub fn evaluate_planner(
         seed,
         sets: reports,
     })
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }

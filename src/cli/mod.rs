@@ -57,7 +57,7 @@ pub enum LogFormat {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Roll a policy forward from a situation and print the outcome.
-    Simulate(simulate::SimulateArgs),
+    Simulate(Box<simulate::SimulateArgs>),
     /// Load ONNX policies, check them against the contract and print it.
     CheckModel(check_model::CheckModelArgs),
     /// Evaluate a policy (or the scripted tactic) on the held-out sets.
@@ -105,7 +105,7 @@ pub fn init_tracing(format: LogFormat) {
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Simulate(args) => simulate::run(args),
+        Command::Simulate(args) => simulate::run(*args),
         Command::CheckModel(args) => check_model::run(args),
         Command::Eval(args) => eval::run(args),
         #[cfg(feature = "train")]

@@ -58,6 +58,10 @@ pub struct SimulateArgs {
     /// Step cap (default the scenario's 1000).
     #[arg(long)]
     pub max_steps: Option<u32>,
+    /// Safety buffer, km: every fighter and jammer keeps this far outside a ready SAM's
+    /// range (the request's `clearance_km`; default 0).
+    #[arg(long)]
+    pub clearance_km: Option<f64>,
     /// Print the whole plan as JSON instead of a summary: exactly the answer of
     /// `POST /plan` for the same situation.
     #[arg(long)]
@@ -191,6 +195,7 @@ fn request(args: &SimulateArgs, scenario: &Scenario) -> Result<PlanRequest> {
         }
     }
     request.max_steps = args.max_steps;
+    request.clearance_km = args.clearance_km;
     request.search = args.search.request();
     request.origin = args.origin.map(Into::into);
     request.start_time = args.start_time.map(|t| t.at(0.0));
@@ -269,6 +274,9 @@ fn ground_files(
             std::fs::write(&path, m.to_wpl())
                 .with_context(|| format!("writing {}", path.display()))?;
             eprintln!("wrote {}", path.display());
+        }
+        if args.qgc.is_some() || args.wpl.is_some() {
+            eprintln!("  uav{uav} ends: {}", m.end.header_value());
         }
     }
     Ok(())

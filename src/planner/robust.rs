@@ -87,7 +87,11 @@ pub fn wilson(k: usize, n: usize) -> (f64, f64) {
 
 /// The true starts of the samples: the mission's situation with every unit displaced.
 pub fn sample_starts(mission: &Mission, u: &Uncertainty) -> Vec<(Env, Vec<f32>)> {
-    let l = mission.scenario().map_size_km;
+    // A sample succeeds by the simulator's rules: the clearance is the buffer the plan
+    // keeps on the believed positions, not part of what the true ones must survive.
+    let mut scenario = mission.scenario().clone();
+    scenario.clearance_km = 0.0;
+    let l = scenario.map_size_km;
     let shift = |p: &[f64; 2], std: f64, rng: &mut Rng| {
         [
             (p[0] + std * rng.normal()).clamp(0.0, l),
@@ -112,7 +116,7 @@ pub fn sample_starts(mission: &Mission, u: &Uncertainty) -> Vec<(Env, Vec<f32>)>
             };
             match mission.resumed() {
                 None => {
-                    let (env, obs, _) = Env::start_at(mission.scenario(), &truth);
+                    let (env, obs, _) = Env::start_at(&scenario, &truth);
                     (env, obs)
                 }
                 // A mission under way: the same state with the units displaced.
@@ -124,8 +128,8 @@ pub fn sample_starts(mission: &Mission, u: &Uncertainty) -> Vec<(Env, Vec<f32>)>
                     for (s, p) in st.sams.iter_mut().zip(&truth.sams) {
                         s.pos = (*p).into();
                     }
-                    crate::sim::engine::update_jamming_quietly(mission.scenario(), &mut st);
-                    let (mut env, _, _) = Env::start_at(mission.scenario(), &truth);
+                    crate::sim::engine::update_jamming_quietly(&scenario, &mut st);
+                    let (mut env, _, _) = Env::start_at(&scenario, &truth);
                     let obs = env.resume(st).expect("the counts are the mission's");
                     (env, obs)
                 }

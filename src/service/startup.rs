@@ -120,6 +120,34 @@ fn health_router(state: AppState) -> Router {
         ))
 }
 
+/// The CORS layer: none unless `cfg` names origins; then GET and POST with a JSON body
+/// and a token, and the headers a front end reads off a file download.
+fn cors(cfg: &ServeConfig) -> CorsLayer {
+    if cfg.cors_origins.is_empty() {
+        CorsLayer::new()
+    } else {
+        let origins: Vec<HeaderValue> = cfg
+            .cors_origins
+            .iter()
+            .filter_map(|o| o.parse().ok())
+            .collect();
+        CorsLayer::new()
+            .allow_origin(AllowOrigin::list(origins))
+            .allow_methods([Method::GET, Method::POST])
+            .allow_headers([
+                axum::http::header::CONTENT_TYPE,
+                axum::http::header::AUTHORIZATION,
+            ])
+            // A front end in another origin reads a file's name and where it ends.
+            .expose_headers([
+                axum::http::header::CONTENT_DISPOSITION,
+                axum::http::HeaderName::from_static(
+                    crate::service::http::routes::plan::MISSION_END,
+                ),
+            ])
+    }
+}
+
 /// Builds the router over `state` (no listener: tests may drive it with `oneshot`).
 pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
     let guarded = Router::new()
@@ -139,22 +167,7 @@ pub fn router(state: AppState, cfg: &ServeConfig) -> Router {
         .route("/", get(page::index))
         .route("/assets/{file}", get(page::asset))
         .merge(SwaggerUi::new("/docs").url("/openapi.json", ApiDoc::openapi()));
-    let cors = if cfg.cors_origins.is_empty() {
-        CorsLayer::new()
-    } else {
-        let origins: Vec<HeaderValue> = cfg
-            .cors_origins
-            .iter()
-            .filter_map(|o| o.parse().ok())
-            .collect();
-        CorsLayer::new()
-            .allow_origin(AllowOrigin::list(origins))
-            .allow_methods([Method::GET, Method::POST])
-            .allow_headers([
-                axum::http::header::CONTENT_TYPE,
-                axum::http::header::AUTHORIZATION,
-            ])
-    };
+    let cors = cors(cfg);
     // Outermost first: the access log and the security headers see every answer; the
     // metrics wrap the timeout, so 408s are counted; problem details wrap everything
     // that can answer an error; oversized bodies are refused before anything reads them.

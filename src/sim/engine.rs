@@ -347,9 +347,12 @@ fn update_jamming(sc: &Scenario, st: &mut State, events: &mut Vec<Event>) {
 
 /// Rule 3, SAM fire: each ready SAM destroys the nearest live UAV within its current
 /// range (ties: lowest index) and is then busy for `reengage_steps`; a busy SAM counts
-/// its reload down. Returns the first non-expendable UAV lost.
+/// its reload down. Returns the first non-expendable UAV lost, else the first that broke
+/// the clearance.
 fn sam_fire(sc: &Scenario, st: &mut State, events: &mut Vec<Event>) -> Option<Failure> {
     let mut shot_down = None;
+    // Ready at the step's start: ready for part of the step at least.
+    let was_ready: Vec<bool> = st.sams.iter().map(|s| s.alive && s.cooldown == 0).collect();
     for (j, (s, spec)) in st.sams.iter_mut().zip(&sc.sams).enumerate() {
         if !s.alive {
             continue;
@@ -383,7 +386,7 @@ fn sam_fire(sc: &Scenario, st: &mut State, events: &mut Vec<Event>) -> Option<Fa
             }
         }
     }
-    shot_down
+    shot_down.or_else(|| super::clearance::too_close(sc, st, &was_ready))
 }
 
 /// Rule 4, fighter fire: each live fighter destroys every live SAM within its attack

@@ -27,6 +27,14 @@ pub enum Failure {
         /// Index of the UAV.
         uav: usize,
     },
+    /// A fighter or jammer came within the scenario's clearance of a ready SAM's
+    /// current range (never with the default clearance 0).
+    TooClose {
+        /// Index of the UAV.
+        uav: usize,
+        /// Index of the SAM.
+        sam: usize,
+    },
 }
 
 impl Failure {
@@ -35,20 +43,25 @@ impl Failure {
         match self {
             Failure::ShotDown { .. } => FailureReason::ShotDown,
             Failure::LeftMap { .. } => FailureReason::LeftMap,
+            Failure::TooClose { .. } => FailureReason::TooClose,
         }
     }
 
     /// The UAV lost.
     pub fn uav(&self) -> usize {
         match *self {
-            Failure::ShotDown { uav, .. } | Failure::LeftMap { uav } => uav,
+            Failure::ShotDown { uav, .. }
+            | Failure::LeftMap { uav }
+            | Failure::TooClose { uav, .. } => uav,
         }
     }
 
-    /// The SAM that fired, for `shot_down`.
+    /// The SAM that fired, for `shot_down`; the SAM it came too close to, for
+    /// `too_close`.
     pub fn by_sam(&self) -> Option<usize> {
         match *self {
             Failure::ShotDown { by_sam, .. } => Some(by_sam),
+            Failure::TooClose { sam, .. } => Some(sam),
             Failure::LeftMap { .. } => None,
         }
     }
@@ -62,17 +75,24 @@ pub enum FailureReason {
     ShotDown,
     /// A UAV left the map.
     LeftMap,
+    /// A fighter or jammer came within the clearance of a ready SAM's range.
+    TooClose,
 }
 
 impl FailureReason {
     /// Every reason.
-    pub const ALL: [FailureReason; 2] = [FailureReason::ShotDown, FailureReason::LeftMap];
+    pub const ALL: [FailureReason; 3] = [
+        FailureReason::ShotDown,
+        FailureReason::LeftMap,
+        FailureReason::TooClose,
+    ];
 
-    /// The reason's name: `shot_down` or `left_map`.
+    /// The reason's name: `shot_down`, `left_map` or `too_close`.
     pub fn as_str(self) -> &'static str {
         match self {
             FailureReason::ShotDown => "shot_down",
             FailureReason::LeftMap => "left_map",
+            FailureReason::TooClose => "too_close",
         }
     }
 }

@@ -10,6 +10,7 @@
 //! * [`events`] — outcomes, failure reasons and events, each with its one name.
 //! * [`state`] — the dynamic state of the UAVs and SAMs.
 //! * [`engine`] — the engagement rules, `reset` / `step`.
+//! * [`clearance`] — the planning buffer around ready SAMs' ranges (rule 3's last check).
 //! * [`observation`] — the `paper` and `markov` observation layouts.
 //! * [`reward`] — the `paper` and `shaped` rewards.
 //! * [`randomise`] — `local` and `wide` start randomisation.
@@ -18,6 +19,7 @@
 
 pub mod action;
 pub mod bound;
+pub mod clearance;
 pub mod engine;
 pub mod events;
 pub mod observation;

@@ -217,7 +217,20 @@ pub struct Scenario {
     pub flight: Option<FlightLimits>,
     /// Start randomisation used by `reset`.
     pub randomisation: Randomisation,
+    /// Least distance, km, that a fighter or jammer keeps outside a ready SAM's current
+    /// range: closer is the failure `too_close` (the planner's safety buffer, asked for
+    /// by a plan request; 0, the default, is the paper's rule, which only forbids being
+    /// inside the range).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub clearance_km: f64,
 }
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+/// The largest clearance a scenario takes, km.
+pub const MAX_CLEARANCE_KM: f64 = 10.0;
 
 /// Built-in scenario names.
 pub const SCENARIO_NAMES: [&str; 4] = [
@@ -251,6 +264,7 @@ impl Scenario {
             action_frame: ActionFrame::Absolute,
             flight: None,
             randomisation: Randomisation::Local { radius_km: 10.0 },
+            clearance_km: 0.0,
         }
     }
 
@@ -389,6 +403,12 @@ impl Scenario {
                     s.jammed_range_km, s.range_km
                 ));
             }
+        }
+        if !(0.0..=MAX_CLEARANCE_KM).contains(&self.clearance_km) {
+            problems.push(format!(
+                "clearance_km must lie in [0, {MAX_CLEARANCE_KM}], got {}",
+                self.clearance_km
+            ));
         }
         if let Some(f) = &self.flight {
             f.problems(&self.uavs, self.dt_s, &mut problems);

@@ -8,9 +8,10 @@
 //! range when ready and then busy for its re-engagement time, the fighter striking
 //! within its attack range.
 //!
-//! Measured over random starts of both `-fixed-wing` scenarios: the smallest margin of
-//! a fighter or jammer outside the SAM's current range while the SAM is ready to fire,
-//! and the strike's time against the plan's.
+//! Measured over random starts of both `-fixed-wing` scenarios, planned with a safety
+//! buffer (`clearance_km`): the smallest margin of a fighter or jammer outside the SAM's
+//! current range while the SAM is ready to fire, and the strike's time against the
+//! plan's. Every file must keep 1 km and strike within 8 s of the plan.
 
 use reqwest::StatusCode;
 use sead_planner::geo::GeoOrigin;
@@ -21,6 +22,10 @@ use crate::api::{post_with, spawn_app};
 
 const G: f64 = 9.806_65;
 const DT: f64 = 0.1;
+/// The safety buffer every plan here asks for (`clearance_km`): the 1 km the files
+/// must keep, plus the 200 m by which a vehicle flying the waypoints may be off the
+/// planned track (the waypoints' `fidelity_m`).
+const CLEARANCE_KM: f64 = 1.2;
 
 /// A vehicle flying one `.plan`, in map km.
 struct Flyer {
@@ -311,7 +316,9 @@ async fn fixed_wing_files_fly_the_plan() {
         let mut rng = Rng::seed_from_u64(20_261_220);
         let (mut flown, mut margins, mut errors) = (0, Vec::new(), Vec::new());
         let (mut plan_margins, mut plan_struck) = (Vec::new(), 0usize);
-        let (mut robust, mut broken) = (0usize, Vec::new());
+        let mut broken = Vec::new();
+        let mut unplanned = Vec::new();
+        let mut searched = 0usize;
         while flown < 200 {
             let sam = [rng.range(60.0, 90.0), rng.range(60.0, 90.0)];
             let uavs: Vec<[f64; 2]> = (0..2)
@@ -325,14 +332,17 @@ async fn fixed_wing_files_fly_the_plan() {
             }
             let body = json!({
                 "scenario": name,
+                "clearance_km": CLEARANCE_KM,
                 "origin": {"lat_deg": origin_deg.0, "lon_deg": origin_deg.1},
                 "situation": {"uavs": uavs.iter().map(|u| json!({"x_km": u[0], "y_km": u[1]})).collect::<Vec<_>>(),
                               "sams": [{"x_km": sam[0], "y_km": sam[1]}]},
             });
             let plan: Value = app.post_plan(&body).await.json().await.unwrap();
             if plan["outcome"]["status"] != "success" {
+                unplanned.push(plan["outcome"]["caption"].as_str().unwrap().to_string());
                 continue;
             }
+            searched += usize::from(plan["search"]["searched"] == true);
             let mut docs = Vec::new();
             for uav in 0..2 {
                 let r = post_with(
@@ -379,17 +389,14 @@ async fn fixed_wing_files_fly_the_plan() {
             plan_margins.push(own.margin_km);
             plan_struck += usize::from(own.strike_s.is_some());
             errors.push(r.strike_s.map_or(f64::NAN, |s| s - strike_plan));
-            // A plan that keeps 1 km from the ready SAM's range on its own track: its
-            // files keep it safe and on time.
-            if own.margin_km >= 1.0 {
-                robust += 1;
-                let late = r.strike_s.map(|s| s - strike_plan);
-                if r.margin_km < 0.0 || !late.is_some_and(|e| e.abs() <= 8.0) {
-                    broken.push(format!(
-                        "{uavs:?} vs SAM {sam:?}: margin {:.2} km, strike {late:?} s from the plan",
-                        r.margin_km
-                    ));
-                }
+            // The acceptance: every file keeps 1 km from each ready SAM's range and
+            // strikes within 8 s of the plan's time.
+            let late = r.strike_s.map(|s| s - strike_plan);
+            if r.margin_km < 1.0 || !late.is_some_and(|e| e.abs() <= 8.0) {
+                broken.push(format!(
+                    "{uavs:?} vs SAM {sam:?}: margin {:.2} km (the plan's own {:.2}), strike {late:?} s from the plan",
+                    r.margin_km, own.margin_km
+                ));
             }
             flown += 1;
         }
@@ -423,11 +430,14 @@ async fn fixed_wing_files_fly_the_plan() {
             own[own.len() / 2]
         );
         let line = format!(
-            "{line}\n  plans with 1 km of margin on their own track: {robust}; their files broken: {}",
+            "{line}\n  plans searched for (the policy's own came closer than {CLEARANCE_KM} km): {searched}; \
+             starts without a successful plan keeping it (skipped): {} {unplanned:?}; \
+             files that miss 1 km or 8 s: {}",
+            unplanned.len(),
             broken.len()
         );
         eprintln!("{line}");
-        report.push((name, robust, broken));
+        report.push((name, unplanned.len(), broken));
     }
     // Every file read back by the libraries ground stations use, in one process.
     let list = dir.path().join("expected.json");
@@ -457,12 +467,11 @@ async fn fixed_wing_files_fly_the_plan() {
         String::from_utf8_lossy(&out.stdout).trim(),
         format!("ok: {pairs} plan and WPL pairs")
     );
-    // What the files promise: a plan that keeps 1 km from every ready SAM's range is
-    // flown from its files outside every such range and strikes within 8 s of the
-    // plan. (Plans with less margin are the planner's, not the files'; how many there
-    // are, and how their files fly, is printed above.)
-    for (name, robust, broken) in report {
-        assert!(robust >= 150, "{name}: {robust} of 200 plans keep 1 km");
+    // What the files promise: a plan asked to keep 1 km from every ready SAM's range is
+    // flown from its files outside every such range by 1 km and strikes within 8 s of
+    // the plan. Starts the planner found no such plan for are few and printed above.
+    for (name, unplanned, broken) in report {
+        assert!(unplanned <= 20, "{name}: {unplanned} starts without a plan");
         assert!(
             broken.is_empty(),
             "{name}: files that do not fly their plan: {broken:?}"

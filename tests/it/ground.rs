@@ -421,6 +421,35 @@ async fn ground_station_files_load_in_pymavlink_and_mavsdk() {
                     && disposition.ends_with(&format!("-uav{uav}-{role}.waypoints\"")),
                 "{disposition}"
             );
+            // The file says where it ends and why: home for a fighter or jammer, a
+            // circle where the plan loses a decoy, at the route's last waypoint.
+            let end = wpl.headers()["sead-mission-end"]
+                .to_str()
+                .unwrap()
+                .to_string();
+            let last = route["waypoints"].as_array().unwrap().last().unwrap();
+            let lost = plan["events"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|e| e["kind"] == "uav_destroyed" && e["uav"] == uav && e["sam"] == 0);
+            let (item, why) = match (role, lost) {
+                ("decoy", true) => (
+                    "loiter",
+                    "circles at the last waypoint, where the plan has it lost to sam0",
+                ),
+                ("decoy", false) => ("loiter", "circles at the last waypoint"),
+                _ => ("rtl", "returns to launch after the last waypoint"),
+            };
+            assert_eq!(
+                end,
+                format!(
+                    "{item}; t_s={:.1}; lat_deg={:.7}; lon_deg={:.7}; why=\"{why}\"",
+                    last["t_s"].as_f64().unwrap(),
+                    last["lat_deg"].as_f64().unwrap(),
+                    last["lon_deg"].as_f64().unwrap()
+                )
+            );
             let wpl_path = dir.join(format!("{scenario}-{uav}.waypoints"));
             std::fs::write(&wpl_path, wpl.bytes().await.unwrap()).unwrap();
             let qgc = post_with(

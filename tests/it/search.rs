@@ -380,3 +380,72 @@ async fn the_open_loop_estimate_flies_on_after_the_decisions() {
     let exact: Value = app.post_plan(&body).await.json().await.unwrap();
     assert_eq!(exact["robustness"]["open_loop"]["success_probability"], 1.0);
 }
+
+#[tokio::test]
+async fn a_clearance_is_kept_by_the_plan_or_named_as_its_failure() {
+    let app = spawn_app().await;
+    // Out of [0, 10] km: 422 naming the field.
+    for c in [-0.5, 10.5] {
+        let mut body = nominal("fighter-jammer");
+        body["clearance_km"] = json!(c);
+        let r = app.post_plan(&body).await;
+        let p = problem(r, StatusCode::UNPROCESSABLE_ENTITY).await;
+        assert!(p.to_string().contains("clearance_km"), "{p}");
+    }
+    // A clearance of 0 is no clearance: the same plan, the same id.
+    let plain: Value = app
+        .post_plan(&nominal("fighter-jammer"))
+        .await
+        .json()
+        .await
+        .unwrap();
+    let mut body = nominal("fighter-jammer");
+    body["clearance_km"] = json!(0.0);
+    let zero: Value = app.post_plan(&body).await.json().await.unwrap();
+    assert_eq!(without_timing(plain.clone()), without_timing(zero));
+    // With 3 km, a success keeps 3 km from the SAM's current range at every step (25 km
+    // while the jammer is within its 50 km, else 40 km); the deterministic plan, which
+    // does not, is searched past.
+    let scenarios: Value = app.get("/scenarios").await.json().await.unwrap();
+    let sc = crate::api::scenario_info(&scenarios, "fighter-jammer");
+    let sam = &sc["sams"][0];
+    let (range, jammed) = (
+        sam["range_km"].as_f64().unwrap(),
+        sam["jammed_range_km"].as_f64().unwrap(),
+    );
+    let jam = sc["uavs"][1]["range_km"].as_f64().unwrap();
+    let margin = |plan: &Value| {
+        let track = |u: usize| plan["trajectory"][u]["points"].as_array().unwrap().clone();
+        let (f, j) = (track(0), track(1));
+        let d = |p: &Value| {
+            (p["x_km"].as_f64().unwrap() - 80.0).hypot(p["y_km"].as_f64().unwrap() - 80.0)
+        };
+        f.iter()
+            .zip(&j)
+            .map(|(f, j)| {
+                let r = if d(j) <= jam { jammed } else { range };
+                (d(f) - r).min(d(j) - r)
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut body = nominal("fighter-jammer");
+    body["clearance_km"] = json!(3.0);
+    let kept: Value = app.post_plan(&body).await.json().await.unwrap();
+    assert_eq!(kept["outcome"]["status"], "success", "{}", kept["outcome"]);
+    assert!(margin(&kept) >= 3.0, "{}", margin(&kept));
+    if margin(&plain) < 3.0 {
+        assert_eq!(kept["search"]["searched"], true);
+    }
+    assert_ne!(kept["plan_id"], plain["plan_id"]);
+    // Without a search, a plan that comes closer fails, naming the UAV and the SAM.
+    body["clearance_km"] = json!(10.0);
+    body["search"] = json!({"mode": "none"});
+    let close: Value = app.post_plan(&body).await.json().await.unwrap();
+    assert_eq!(
+        close["outcome"]["reason"], "too_close",
+        "{}",
+        close["outcome"]
+    );
+    assert_eq!(close["outcome"]["by_sam"], 0);
+    assert_eq!(close["outcome"]["caption"], "failure: too close");
+}

@@ -546,3 +546,61 @@ fn observation_layouts_have_the_documented_sizes() {
     let env = env_at(&p, &Situation::nominal(&p));
     assert_eq!(env.observe(), vec![0.4, 0.4, 0.3, 0.3, 0.8, 0.8]);
 }
+
+#[test]
+fn clearance_fails_a_fighter_or_jammer_near_a_ready_sam_and_changes_nothing_else() {
+    // The fighter steps from 42.5 km to 41.5 km of the SAM: outside its 40 km range,
+    // inside a 2 km clearance.
+    let f0 = [80.0 - 42.5, 80.0];
+    let toward = heading(f0, SAM);
+    let start = sit(&[f0, [10.0, 10.0]], &[SAM]);
+    let mut sc = fj();
+    sc.clearance_km = 2.0;
+    let action = fly(&sc, &[(toward, 250.0), (PI, 12.5)]);
+    let r = env_at(&sc, &start).step(&action).unwrap();
+    assert!(r.terminated);
+    assert_eq!(
+        r.info.outcome,
+        Some(Outcome::Failure {
+            failure: Failure::TooClose { uav: 0, sam: 0 }
+        })
+    );
+    // A 1 km clearance is kept at 41.5 km: the step is the one without a clearance.
+    sc.clearance_km = 1.0;
+    let kept = env_at(&sc, &start).step(&action).unwrap();
+    let plain = env_at(&fj(), &start).step(&action).unwrap();
+    assert!(!kept.terminated);
+    assert_eq!(kept.obs, plain.obs);
+    assert_eq!(kept.reward, plain.reward);
+    // A SAM that fires at a decoy during a step was ready during it: the fighter keeps
+    // the clearance that step (20 km range, 5 km clearance; the fighter ends at 25 km).
+    let mut sc = fd();
+    sc.clearance_km = 5.0;
+    let decoy = [80.0 - 19.5, 80.0];
+    let lure = |fighter: [f64; 2]| fly(&sc, &[(heading(fighter, SAM), 250.0), (0.0, 250.0)]);
+    let close = [80.0 - 26.0, 80.0];
+    let mut env = env_mid(&sc, &sit(&[close, decoy], &[SAM]));
+    let r = env.step(&lure(close)).unwrap();
+    assert_eq!(
+        r.info.outcome,
+        Some(Outcome::Failure {
+            failure: Failure::TooClose { uav: 0, sam: 0 }
+        })
+    );
+    // A SAM busy from the step's start has no clearance: the fighter closes in while
+    // it reloads after shooting the decoy.
+    let fighter = [80.0 - 26.6, 80.0];
+    let mut env = env_mid(&sc, &sit(&[fighter, decoy], &[SAM]));
+    let r = env.step(&lure(fighter)).unwrap();
+    assert!(!r.terminated, "{:?}", r.info.outcome);
+    assert!(!env.state().uavs[1].alive);
+    let now = pos(env.state(), 0);
+    let r = env.step(&lure(now)).unwrap();
+    assert!(!r.terminated, "{:?}", r.info.outcome);
+    let d = (pos(env.state(), 0)[0] - SAM[0]).hypot(pos(env.state(), 0)[1] - SAM[1]);
+    assert!(d < 25.0, "{d}");
+    // ... and a scenario refuses a clearance outside [0, 10] km.
+    let mut sc = fj();
+    sc.clearance_km = 10.5;
+    assert!(sc.validate().is_err());
+}

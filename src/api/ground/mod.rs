@@ -17,10 +17,12 @@
 
 use serde::{Deserialize, Serialize};
 
+mod ending;
 mod file_options;
 mod qgc;
 pub mod route;
 mod wpl;
+pub use ending::MissionEnd;
 pub use file_options::FileOptions;
 pub use qgc::{
     QgcCircle, QgcFenceCircle, QgcFencePolygon, QgcGeoFence, QgcItem, QgcMission, QgcPlan,
@@ -285,8 +287,8 @@ pub struct GroundMission {
     pub cruise_speed_mps: f64,
     /// The vehicle the file is for.
     pub vehicle: Vehicle,
-    /// How the mission ends.
-    pub end: End,
+    /// How the mission ends, where and why.
+    pub end: MissionEnd,
     /// The items, in order.
     pub items: Vec<MissionItem>,
     /// Each SAM alive when the plan starts: its centre `[lat, lon]` and its unjammed
@@ -393,13 +395,15 @@ impl GroundMission {
             speed_mps: current.unwrap_or(0.0),
         };
         items.extend(end.item(mission, origin, last, alt_m, accept_m));
+        let [lon_end, lat_end] = origin.position(from);
+        let t_end = route.legs.last().map_or(route.t0_s, |l| l.t_s);
         GroundMission {
             uav,
             role: role.as_str(),
             home,
             cruise_speed_mps: route.legs.first().map_or(0.0, |l| l.speed_mps),
             vehicle,
-            end,
+            end: MissionEnd::new(plan, uav, end, [lat_end, lon_end], t_end),
             items,
             threats: threats(mission, origin),
             map: map_corners(mission, origin),

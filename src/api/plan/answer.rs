@@ -54,12 +54,14 @@ pub struct OutcomeDto {
     #[schema(example = "success")]
     #[schema(value_type = String)]
     pub status: Name,
-    /// For failures: `shot_down` or `left_map`.
+    /// For failures: `shot_down`, `left_map` or `too_close` (within the request's
+    /// `clearance_km` of a ready SAM's range).
     #[schema(value_type = Option<String>)]
     pub reason: Option<Name>,
     /// For failures: the UAV lost.
     pub uav: Option<usize>,
-    /// For `shot_down`: the SAM that fired.
+    /// For `shot_down`: the SAM that fired; for `too_close`: the SAM it came too close
+    /// to.
     pub by_sam: Option<usize>,
     /// A human phrase for it: `success`, `failure: shot down`, `truncated at the step
     /// cap` (what pictures print).

@@ -15,6 +15,7 @@ use crate::fields::FieldErrors;
 use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::robust::Uncertainty;
 use crate::planner::search::{Actions, Prior, SearchMode, SearchOptions};
+use crate::sim::scenario::MAX_CLEARANCE_KM;
 use crate::sim::{Mission, Scenario};
 
 /// What a request may ask for: the server's limits (or [`Limits::UNLIMITED`] for the
@@ -109,6 +110,14 @@ impl PlanRequest {
                 scenario.max_steps = m;
             }
         }
+        match self.clearance_km {
+            Some(c) if !(0.0..=MAX_CLEARANCE_KM).contains(&c) => errors.push(
+                "clearance_km",
+                format!("must be between 0 and {MAX_CLEARANCE_KM} km (got {c})"),
+            ),
+            Some(c) => scenario.clearance_km = c,
+            None => {}
+        }
         let sampled = self.sampled(model, &mut errors);
         let origin = self.origin.and_then(|o| {
             GeoOrigin::new(o.lat_deg, o.lon_deg)
@@ -181,6 +190,8 @@ impl PlanRequest {
         if canonical.state.is_none() {
             canonical.situation = Some(SituationDto::from(mission.situation()));
         }
+        // No buffer asked is the same plan as a buffer of 0.
+        canonical.clearance_km = self.clearance_km.filter(|c| *c != 0.0);
         canonical.origin = origin.map(Into::into);
         canonical.start_time = start.map(|t| t.at(0.0));
         canonical

@@ -240,6 +240,14 @@ pub struct PlanRequest {
     #[schema(example = 1000, minimum = 1)]
     #[serde(default, deserialize_with = "whole")]
     pub max_steps: Option<u32>,
+    /// Safety buffer, km (0 to 10; default 0, the simulator's rule, which only forbids
+    /// being inside a range): every fighter and jammer keeps at least this far outside
+    /// the current range of each SAM that is ready to fire. A plan that comes closer
+    /// fails with the reason `too_close`, so the default `auto` search looks for one
+    /// that keeps it. For ground-station files flown by a real aircraft, 1 km or more.
+    #[schema(example = 1.0, minimum = 0.0, maximum = 10.0)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance_km: Option<f64>,
     /// `true` (default): the policy mean. `false`: sample from the policy with `seed`.
     pub deterministic: Option<bool>,
     /// Seed of the sampled actions when `deterministic` is false (0 to 2⁶³ − 1).
@@ -345,6 +353,7 @@ impl PlanRequest {
             situation: Some(situation.into()),
             state: None,
             max_steps: None,
+            clearance_km: None,
             deterministic: None,
             seed: None,
             origin: None,

@@ -120,7 +120,7 @@ async fn plan_request(
         })))
     )),
     responses(
-        (status = 200, description = "The plan: JSON; GeoJSON with format=geojson; one UAV's QGroundControl .plan (JSON as application/vnd.qgroundcontrol.plan+json, `Content-Disposition: attachment`) with format=qgc, or its `QGC WPL 110` waypoint file (text) with format=wpl", content(
+        (status = 200, description = "The plan: JSON; GeoJSON with format=geojson; one UAV's QGroundControl .plan (JSON as application/vnd.qgroundcontrol.plan+json, `Content-Disposition: attachment`) with format=qgc, or its `QGC WPL 110` waypoint file (text) with format=wpl; a file's `Sead-Mission-End` header says where it ends and why (`loiter; t_s=96.0; lat_deg=…; lon_deg=…; why=\"circles at the last waypoint, where the plan has it lost to sam0\"`)", content(
             (PlanResponse = "application/json"),
             (PlanGeoJson = "application/geo+json"),
             (crate::api::ground::QgcPlan = "application/vnd.qgroundcontrol.plan+json"),
@@ -309,6 +309,10 @@ fn parse_home(s: &str) -> Result<[f64; 2], ApiError> {
     }
 }
 
+/// The header of a ground-station file that says where the file ends and why
+/// ([`MissionEnd::header_value`](crate::api::ground::MissionEnd::header_value)).
+pub const MISSION_END: &str = "sead-mission-end";
+
 /// One UAV's ground-station file, as an attachment, built off the async threads.
 async fn ground_answer(
     state: &AppState,
@@ -323,7 +327,7 @@ async fn ground_answer(
         return Err(ApiError::Unsuccessful(outcome.caption()));
     }
     let form = which.form;
-    let (body, name) = planning::on_cpu(state, move || {
+    let (body, name, end) = planning::on_cpu(state, move || {
         let m = GroundMission::new(
             &job.plan.mission,
             &searched.plan,
@@ -334,13 +338,15 @@ async fn ground_answer(
         );
         // A file of a plan that does not succeed says so in its name.
         let ext = |e: &str| GroundMission::marked_ext(&searched.plan.outcome, e);
+        let end = m.end.header_value();
         if form == AnswerForm::Qgc {
             serde_json::to_vec_pretty(&m.to_qgc(which.firmware))
-                .map(|b| (b, m.file_name(&job.plan.plan_id, &ext("plan"))))
+                .map(|b| (b, m.file_name(&job.plan.plan_id, &ext("plan")), end))
         } else {
             Ok((
                 m.to_wpl().into_bytes(),
                 m.file_name(&job.plan.plan_id, &ext("waypoints")),
+                end,
             ))
         }
     })
@@ -351,6 +357,7 @@ async fn ground_answer(
         [
             (header::CONTENT_TYPE, form.media_type().to_string()),
             (header::CONTENT_DISPOSITION, disposition),
+            (header::HeaderName::from_static(MISSION_END), end),
             timing,
         ],
         body,
