@@ -5,12 +5,13 @@
 //   3. Plan draws a track per unit and an outcome; the slider moves the units;
 //   4. search "best" with uncertain positions shows what the search did and the
 //      estimated success probability;
-//   5. a UAV's QGroundControl and MAVLink files download under the server's names,
+//   5. a clearance the policy's rollout does not keep shows the failure `too close`;
+//   6. a UAV's QGroundControl and MAVLink files download under the server's names,
 //      with the chosen firmware and altitude; a bad start time is named;
-//   6. a unit dropped inside the SAM's range gets the server's error message;
-//   7. a fixed-wing plan paused at the slider's time, the SAM moved, is re-planned from
+//   7. a unit dropped inside the SAM's range gets the server's error message;
+//   8. a fixed-wing plan paused at the slider's time, the SAM moved, is re-planned from
 //      that mission state (POST /plan with `state`) and played back from there;
-//   8. screenshots go to docs/screenshots/.
+//   9. screenshots go to docs/screenshots/.
 import { chromium } from "playwright-core";
 import assert from "node:assert/strict";
 import { mkdirSync, readFileSync } from "node:fs";
@@ -137,6 +138,21 @@ try {
     await page.uncheck("#uncertain");
     await page.click("details:has(#uncertain) summary");
     // The playback markers sit on the starts at t = 0: move them off for the drag below.
+    const slider = page.locator("#slider");
+    await slider.fill(await slider.getAttribute("max"));
+  });
+
+  await step("a clearance the policy's rollout does not keep is a failure: too close", async () => {
+    await page.fill("#clearance", "10");
+    await page.selectOption("#search-mode", "none");
+    await page.click("#plan");
+    await page.waitForSelector('#outcome[data-status="failure"]', { timeout: 15000 });
+    assert.match(await page.textContent("#outcome"), /too close/);
+    await page.fill("#clearance", "0");
+    await page.selectOption("#search-mode", "auto");
+    await page.click("#plan");
+    await page.waitForSelector('#outcome[data-status="success"]', { timeout: 15000 });
+    // The markers off the starts again, for the drag below.
     const slider = page.locator("#slider");
     await slider.fill(await slider.getAttribute("max"));
   });

@@ -452,6 +452,9 @@ function requestBody() {
   }
   const cap = Number($("max-steps").value);
   if ($("max-steps").value !== "" && Number.isFinite(cap)) body.max_steps = cap;
+  // The safety buffer (0, the default, is no buffer: the same plan and plan id).
+  const clearance = Number($("clearance").value);
+  if ($("clearance").value !== "" && clearance > 0) body.clearance_km = clearance;
   body.search = { mode: $("search-mode").value };
   if ($("uncertain").checked) {
     body.uncertainty = {
