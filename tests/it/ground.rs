@@ -804,6 +804,11 @@ async fn ground_station_requests_are_checked() {
             .unwrap()
             .to_string();
         assert!(name.contains("-uav0-fighter.truncated."), "{name}");
+        let end = r.headers()["sead-mission-end"].to_str().unwrap();
+        assert!(
+            end.starts_with("rtl; ") && end.ends_with("; outcome=\"truncated at the step cap\""),
+            "{end}"
+        );
     }
 }
 

@@ -17,6 +17,9 @@ pub struct MissionEnd {
     pub t_s: f64,
     /// The SAM the plan has destroy this UAV there, if it does (a decoy drawing fire).
     pub lost_to_sam: Option<usize>,
+    /// The plan's outcome when it is not a success (a file given with
+    /// `allow_unsuccessful=true`): its caption.
+    pub unsuccessful: Option<String>,
 }
 
 impl MissionEnd {
@@ -31,13 +34,15 @@ impl MissionEnd {
             at,
             t_s,
             lost_to_sam,
+            unsuccessful: (!plan.outcome.is_success()).then(|| plan.outcome.caption()),
         }
     }
 
     /// The header's value: the end item's name, the plan's time and position of the
     /// last waypoint, and why, e.g. `loiter; t_s=96.0; lat_deg=54.6613410;
     /// lon_deg=10.7212320; why="circles at the last waypoint, where the plan has it
-    /// lost to sam0"`.
+    /// lost to sam0"`; a plan that does not succeed adds its outcome
+    /// (`; outcome="truncated at the step cap"`).
     pub fn header_value(&self) -> String {
         let (name, why) = match (self.end, self.lost_to_sam) {
             (End::Rtl, None) => ("rtl", "returns to launch after the last waypoint".into()),
@@ -55,9 +60,13 @@ impl MissionEnd {
                 "no end item: the firmware's end of mission follows the last waypoint".into(),
             ),
         };
-        format!(
+        let mut v = format!(
             "{name}; t_s={:.1}; lat_deg={:.7}; lon_deg={:.7}; why=\"{why}\"",
             self.t_s, self.at[0], self.at[1]
-        )
+        );
+        if let Some(o) = &self.unsuccessful {
+            v += &format!("; outcome=\"{o}\"");
+        }
+        v
     }
 }
