@@ -27,7 +27,7 @@ done
 run_list "$list" "$jobs" runs/learn/errors.log
 rm -f "$list"
 csv=docs/experiments/learn-final.csv
-echo "scenario,policy,seed,set,episodes,success_rate,mean_steps,mean_bound,train_wall_s" >"$csv"
+echo "scenario,policy,seed,set,episodes,success_rate,mean_steps,mean_bound,train_wall_s,shot_down,left_map,truncated,failed_by_uav,hold_starts,hold_solved" >"$csv"
 for sc in fighter-jammer fighter-decoy; do
   for seed in $seed_list scripted; do
     if [ "$seed" = scripted ]; then
@@ -42,7 +42,9 @@ import json, sys
 r = json.load(sys.stdin)
 for s in r['sets']:
     print(','.join(str(x) for x in ['$sc', '$policy', '$seed', s['name'], s['episodes'],
-          s['success_rate'], s.get('mean_steps_to_success') or '', s.get('mean_bound_steps') or '', '$wall']))
+          s['success_rate'], s.get('mean_steps_to_success') or '', s.get('mean_bound_steps') or '', '$wall',
+          s['shot_down'], s['left_map'], s['truncated'], ';'.join(str(n) for n in s.get('failed_by_uav', [])),
+          s.get('hold_starts', 0), s.get('hold_solved', 0)]))
 " >>"$csv"
   done
 done

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::planner::search::{SearchMode, SearchReport, Searched};
 use crate::planner::{plan_mission, Controller, PlanError};
 use crate::rng::Rng;
-use crate::sim::bound::remaining_steps;
+use crate::sim::bound::{hold_steps, remaining_steps, HOLD_START_STEPS};
 use crate::sim::Env;
 use crate::sim::{
     randomise::sample_situation, FailureReason, Mission, Outcome, OutcomeStatus, Randomisation,
@@ -120,6 +120,17 @@ pub struct SetReport {
     /// when asked for).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mean_bound_steps: Option<f64>,
+    /// Failed episodes by the UAV lost or off the map, in scenario order (absent
+    /// without failures).
+    #[serde(default, skip_serializing_if = "all_zero")]
+    pub failed_by_uav: Vec<usize>,
+    /// Hold starts: `sim::bound::hold_steps` over `HOLD_START_STEPS` (the fighter must
+    /// wait for its partner), the starts the review found rare and hard.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub hold_starts: usize,
+    /// Hold starts that succeeded.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub hold_solved: usize,
     /// The situations that did not succeed, by index in the set, with their outcome
     /// (only when asked for).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -300,6 +311,9 @@ pub fn evaluate_planner(
             searched_p50_ms: None,
             searched_p99_ms: None,
             mean_bound_steps: None,
+            failed_by_uav: vec![0; scenario.uavs.len()],
+            hold_starts: 0,
+            hold_solved: 0,
             failures: Vec::new(),
         };
         let mut steps = 0u64;
@@ -328,12 +342,18 @@ pub fn evaluate_planner(
                     steps: p.steps,
                 });
             }
+            let (start, _, _) = Env::start(&mission);
+            let hold = hold_steps(start.scenario(), start.state()) > HOLD_START_STEPS;
+            r.hold_starts += usize::from(hold);
+            r.hold_solved += usize::from(hold && p.outcome.is_success());
+            if let Some(f) = p.outcome.failure() {
+                r.failed_by_uav[f.uav()] += 1;
+            }
             match &p.outcome {
                 Outcome::Success => {
                     r.success += 1;
                     steps += p.steps as u64;
-                    let (env, _, _) = Env::start(&mission);
-                    bound += remaining_steps(env.scenario(), env.state());
+                    bound += remaining_steps(start.scenario(), start.state());
                 }
                 Outcome::Truncated => r.truncated += 1,
                 Outcome::Failure { failure } => match failure.reason() {
@@ -368,4 +388,8 @@ pub fn evaluate_planner(
 
 fn is_zero(n: &usize) -> bool {
     *n == 0
+}
+
+fn all_zero(v: &[usize]) -> bool {
+    v.iter().all(|n| *n == 0)
 }

@@ -72,3 +72,29 @@ pub fn remaining_steps(scenario: &Scenario, state: &State) -> f64 {
     }
     best
 }
+
+/// Steps a fighter waits, at the least, beyond flying straight to its attack range:
+/// [`remaining_steps`] less the nearest fighter's direct flight (0 when nothing makes
+/// it wait; `f64::INFINITY` without a live fighter). A start with more than
+/// [`HOLD_START_STEPS`] is a *hold start*: the jammer or the decoy must get there first.
+pub fn hold_steps(scenario: &Scenario, state: &State) -> f64 {
+    let v = km_per_step(scenario);
+    let direct = state
+        .uavs
+        .iter()
+        .zip(&scenario.uavs)
+        .filter(|(f, spec)| f.alive && spec.role == UavRole::Fighter)
+        .filter_map(|(f, spec)| {
+            let (_, d) = state.nearest_live_sam(f.pos)?;
+            Some((d - spec.range_km).max(0.0) / v)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let total = remaining_steps(scenario, state);
+    if total.is_infinite() {
+        return total;
+    }
+    (total - direct.min(total)).max(0.0)
+}
+
+/// The wait beyond which a start counts as a hold start, steps.
+pub const HOLD_START_STEPS: f64 = 20.0;

@@ -33,6 +33,9 @@ pub struct Metrics {
     pub sps: f64,
     /// Wall time since the start of the run, s.
     pub wall_time_s: f64,
+    /// `eval/<set>_…`: the failure breakdown of the evaluation on each set (`local`,
+    /// `wide`), so a run's CSV says how its policy fails, not only how often.
+    pub eval_breakdown: [Option<Breakdown>; 2],
     /// `exit/searched`: starts of this round's search round the policy did not win.
     pub exit_searched: Option<usize>,
     /// `exit/solved`: of those, the ones the search solved.
@@ -43,14 +46,69 @@ pub struct Metrics {
     pub exit_imitation_loss: Option<f64>,
 }
 
-pub const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,exit/imitation_loss,charts/SPS,wall_time_s";
+/// How an evaluation set's episodes failed.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct Breakdown {
+    /// Fighters or jammers shot down.
+    pub shot_down: usize,
+    /// UAVs off the map.
+    pub left_map: usize,
+    /// Episodes at the step cap.
+    pub truncated: usize,
+    /// Failed episodes by the UAV lost, in scenario order.
+    pub failed_by_uav: Vec<usize>,
+    /// Hold starts (the fighter must wait for its partner) and how many succeeded.
+    pub hold_starts: usize,
+    /// Hold starts that succeeded.
+    pub hold_solved: usize,
+}
+
+impl Breakdown {
+    /// The breakdown of one set's report.
+    pub fn of(r: &crate::evaluation::SetReport) -> Breakdown {
+        Breakdown {
+            shot_down: r.shot_down,
+            left_map: r.left_map,
+            truncated: r.truncated,
+            failed_by_uav: r.failed_by_uav.clone(),
+            hold_starts: r.hold_starts,
+            hold_solved: r.hold_solved,
+        }
+    }
+
+    /// Its CSV cells: the counts, the per-UAV failures joined by `;`, the hold starts'
+    /// success rate (empty without any).
+    fn cells(b: Option<&Breakdown>) -> String {
+        match b {
+            None => ",,,,,".to_string(),
+            Some(b) => {
+                let by_uav: Vec<String> = b.failed_by_uav.iter().map(|n| n.to_string()).collect();
+                let rate = if b.hold_starts > 0 {
+                    format!("{:.6}", b.hold_solved as f64 / b.hold_starts as f64)
+                } else {
+                    String::new()
+                };
+                format!(
+                    "{},{},{},{},{},{rate}",
+                    b.shot_down,
+                    b.left_map,
+                    b.truncated,
+                    by_uav.join(";"),
+                    b.hold_starts
+                )
+            }
+        }
+    }
+}
+
+pub const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,exit/imitation_loss,eval/local_shot_down,eval/local_left_map,eval/local_truncated,eval/local_failed_by_uav,eval/local_hold_starts,eval/local_hold_success,eval/wide_shot_down,eval/wide_left_map,eval/wide_truncated,eval/wide_failed_by_uav,eval/wide_hold_starts,eval/wide_hold_success,charts/SPS,wall_time_s";
 
 impl Metrics {
     pub fn csv(&self) -> String {
         let o = |x: Option<f64>| x.map(|v| format!("{v:.6}")).unwrap_or_default();
         let u = |x: Option<usize>| x.map(|v| v.to_string()).unwrap_or_default();
         format!(
-            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{},{},{},{},{:.1},{:.2}",
+            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{},{},{},{},{},{},{:.1},{:.2}",
             self.global_step,
             self.round,
             self.policy_loss,
@@ -67,6 +125,9 @@ impl Metrics {
             u(self.exit_solved),
             u(self.exit_buffer),
             o(self.exit_imitation_loss),
+            Breakdown::cells(self.eval_breakdown[0].as_ref()),
+            Breakdown::cells(self.eval_breakdown[1].as_ref()),
+            // The wall-clock columns last, so a comparison can cut them off.
             self.sps,
             self.wall_time_s
         )

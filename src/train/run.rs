@@ -18,7 +18,7 @@ use super::exit::ExitState;
 use super::init::Source;
 use super::learner::{frozen, Learner};
 use super::loss::LossStats;
-use super::metrics_csv::{Metrics, CSV_HEADER};
+use super::metrics_csv::{Breakdown, Metrics, CSV_HEADER};
 use super::optim::{clamp_log_std, Adam};
 use super::stats::RunningStats;
 use crate::evaluation::{eval_sets, evaluate, EvalReport, TRAINING_EVAL_SEED};
@@ -278,6 +278,7 @@ impl TrainerState {
             }),
             eval_success_local: None,
             eval_success_wide: None,
+            eval_breakdown: [None, None],
             learning_rate: cfg.lr_at(frac),
             sps: cfg.batch_size() as f64 / dt.max(1e-9),
             wall_time_s: self.wall_time_s,
@@ -445,6 +446,7 @@ pub fn train_until(
             let report = evaluate_net(cfg, &net, cfg.eval_episodes, TRAINING_EVAL_SEED)?;
             m.eval_success_local = report.set("local").map(|s| s.success_rate);
             m.eval_success_wide = report.set("wide").map(|s| s.success_rate);
+            m.eval_breakdown = ["local", "wide"].map(|n| report.set(n).map(Breakdown::of));
             if cfg.keep_best {
                 let score = eval_score(&report);
                 if state.best.as_ref().is_none_or(|b| score > b.score) {

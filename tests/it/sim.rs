@@ -604,3 +604,28 @@ fn clearance_fails_a_fighter_or_jammer_near_a_ready_sam_and_changes_nothing_else
     sc.clearance_km = 10.5;
     assert!(sc.validate().is_err());
 }
+
+#[test]
+fn a_hold_start_is_one_where_the_fighter_waits_for_its_jammer() {
+    use sead_planner::sim::bound::{hold_steps, remaining_steps, HOLD_START_STEPS};
+    let sc = fj();
+    // Nominal: the fighter 56.6 km out flies 26.6 steps to its 30 km attack range; the
+    // jammer, 70.7 km out, jams after 20.7 steps and the fighter then needs 10 more
+    // from the 40 km ring: a 4.1-step wait.
+    let env = env_at(&sc, &Situation::nominal(&sc));
+    let hold = hold_steps(&sc, env.state());
+    assert!((hold - (50.0 * 2f64.sqrt() - 50.0 + 10.0 - (40.0 * 2f64.sqrt() - 30.0))).abs() < 1e-9);
+    let direct = (40.0 * 2f64.sqrt() - 30.0).max(0.0);
+    assert!(
+        (hold - (remaining_steps(&sc, env.state()) - direct)).abs() < 1e-9,
+        "{hold}"
+    );
+    assert!(hold < HOLD_START_STEPS);
+    // The fighter at 42 km, the jammer 95 km out: 45 steps to jam, then 10: a 43-step
+    // wait, a hold start.
+    let far = 80.0 - 95.0 / 2f64.sqrt();
+    let env = env_at(&sc, &sit(&[[80.0 - 42.0, 80.0], [far, far]], &[SAM]));
+    let hold = hold_steps(&sc, env.state());
+    assert!((hold - 43.0).abs() < 1e-9, "{hold}");
+    assert!(hold > HOLD_START_STEPS);
+}

@@ -398,3 +398,57 @@ fn fine_tuning_starts_from_a_finished_run_and_wider_layers_compute_the_same() {
     missing.init_from = Some(part_dir.path().join("nowhere"));
     assert!(refused(missing).contains("init_from"));
 }
+
+#[test]
+fn each_evaluation_records_how_the_policy_fails() {
+    // Two rounds, each evaluated on 30 + 30 starts of the trainer's set.
+    let mut cfg = easy(Algorithm::Ppo, 0);
+    cfg.total_steps = 2 * cfg.batch_size() as u64;
+    cfg.eval_every = 1;
+    cfg.eval_episodes = 30;
+    let dir = tempfile::tempdir().unwrap();
+    train(TrainerState::new(cfg.clone()).unwrap(), dir.path(), false).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |row: &[&str], name: &str| {
+        let i = header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name}"));
+        row[i].to_string()
+    };
+    let mut rows = 0;
+    for line in lines {
+        let row: Vec<&str> = line.split(',').collect();
+        assert_eq!(row.len(), header.len(), "{line}");
+        for set in ["local", "wide"] {
+            let n = |what: &str| {
+                col(&row, &format!("eval/{set}_{what}"))
+                    .parse::<usize>()
+                    .unwrap()
+            };
+            let success: f64 = col(&row, &format!("charts/eval_success_{set}"))
+                .parse()
+                .unwrap();
+            let failed = n("shot_down") + n("left_map") + n("truncated");
+            // Every episode is a success or one of the failures (no clearance in training).
+            assert_eq!(
+                failed,
+                30 - (success * 30.0).round() as usize,
+                "{set}: {line}"
+            );
+            // Each failure but a truncation names the UAV lost.
+            let by_uav: usize = col(&row, &format!("eval/{set}_failed_by_uav"))
+                .split(';')
+                .map(|x| x.parse::<usize>().unwrap())
+                .sum();
+            assert_eq!(by_uav, n("shot_down") + n("left_map"), "{set}: {line}");
+            assert!(n("hold_starts") <= 30);
+            let rate = col(&row, &format!("eval/{set}_hold_success"));
+            assert_eq!(rate.is_empty(), n("hold_starts") == 0, "{set}: {line}");
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 2);
+}
