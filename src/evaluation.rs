@@ -120,8 +120,8 @@ pub struct SetReport {
     /// when asked for).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mean_bound_steps: Option<f64>,
-    /// Failed episodes by the UAV lost or off the map, in scenario order (absent
-    /// without failures).
+    /// Failed episodes by the UAV each failure names (shot down, off the map or too
+    /// close), in scenario order (absent without failures).
     #[serde(default, skip_serializing_if = "all_zero")]
     pub failed_by_uav: Vec<usize>,
     /// Hold starts: `sim::bound::hold_steps` over `HOLD_START_STEPS` (the fighter must

@@ -8,11 +8,15 @@
 //! every live SAM within its attack range; (5) the outcome: failure if a
 //! non-expendable UAV was lost or any UAV left the map (failure wins over success in
 //! the same step), success if every SAM is destroyed, truncation at the step cap.
+//! With a clearance (a planning buffer, [`super::clearance`]), rule 3 ends with its
+//! check: a fighter or jammer within it of a SAM ready during the step fails
+//! `too_close`.
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use super::action::{arc, command_for, Command};
+use super::clearance::{too_close, StepStart};
 use super::events::{Event, EventKind, Failure, Outcome};
 use super::randomise::sample_situation;
 use super::reward::{potential, step_reward};
@@ -254,9 +258,10 @@ impl Env {
         let st = &mut self.state;
         st.step += 1;
         let mut events = Vec::new();
+        let start = StepStart::of(st);
         move_uavs(sc, st, action, &mut events); // 1.
         update_jamming(sc, st, &mut events); // 2.
-        let shot_down = sam_fire(sc, st, &mut events); // 3.
+        let shot_down = sam_fire(sc, st, &mut events, &start); // 3.
         fighter_fire(sc, st, &mut events); // 4.
         let outcome = outcome(sc, st, shot_down); // 5.
         let time_s = st.step as f64 * sc.dt_s;
@@ -349,10 +354,13 @@ fn update_jamming(sc: &Scenario, st: &mut State, events: &mut Vec<Event>) {
 /// range (ties: lowest index) and is then busy for `reengage_steps`; a busy SAM counts
 /// its reload down. Returns the first non-expendable UAV lost, else the first that broke
 /// the clearance.
-fn sam_fire(sc: &Scenario, st: &mut State, events: &mut Vec<Event>) -> Option<Failure> {
+fn sam_fire(
+    sc: &Scenario,
+    st: &mut State,
+    events: &mut Vec<Event>,
+    start: &StepStart,
+) -> Option<Failure> {
     let mut shot_down = None;
-    // Ready at the step's start: ready for part of the step at least.
-    let was_ready: Vec<bool> = st.sams.iter().map(|s| s.alive && s.cooldown == 0).collect();
     for (j, (s, spec)) in st.sams.iter_mut().zip(&sc.sams).enumerate() {
         if !s.alive {
             continue;
@@ -386,7 +394,7 @@ fn sam_fire(sc: &Scenario, st: &mut State, events: &mut Vec<Event>) -> Option<Fa
             }
         }
     }
-    shot_down.or_else(|| super::clearance::too_close(sc, st, &was_ready))
+    shot_down.or_else(|| too_close(sc, st, start))
 }
 
 /// Rule 4, fighter fire: each live fighter destroys every live SAM within its attack

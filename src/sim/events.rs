@@ -1,6 +1,7 @@
 //! What can happen in an episode and how one ends, each with its one name.
 //!
-//! The names defined here (`success`, `failure`, `truncated`; `shot_down`, `left_map`;
+//! The names defined here (`success`, `failure`, `truncated`; `shot_down`, `left_map`,
+//! `too_close`;
 //! `jamming_on`, …, `left_map`) are the product's vocabulary: the JSON answer, GeoJSON,
 //! the pictures' `data-` attributes, metrics labels, the CLI and the evaluation all
 //! spell an outcome or an event through [`OutcomeStatus::as_str`],
@@ -32,8 +33,9 @@ pub enum Failure {
     TooClose {
         /// Index of the UAV.
         uav: usize,
-        /// Index of the SAM.
-        sam: usize,
+        /// Index of the SAM it came too close to (named as `shot_down`'s, so the
+        /// answer's `by_sam` is one field).
+        by_sam: usize,
     },
 }
 
@@ -61,7 +63,7 @@ impl Failure {
     pub fn by_sam(&self) -> Option<usize> {
         match *self {
             Failure::ShotDown { by_sam, .. } => Some(by_sam),
-            Failure::TooClose { sam, .. } => Some(sam),
+            Failure::TooClose { by_sam, .. } => Some(by_sam),
             Failure::LeftMap { .. } => None,
         }
     }
@@ -157,7 +159,7 @@ impl Outcome {
 pub enum OutcomeStatus {
     /// Every SAM destroyed.
     Success,
-    /// A fighter or jammer lost, or a UAV off the map.
+    /// A fighter or jammer lost (or within the clearance), or a UAV off the map.
     Failure,
     /// The step cap reached first.
     Truncated,
@@ -374,5 +376,15 @@ mod tests {
         assert_eq!(v["status"], shot.status().as_str());
         assert_eq!(v["reason"], FailureReason::ShotDown.as_str());
         assert_eq!(shot.caption(), "failure: shot down");
+        let close = Outcome::Failure {
+            failure: Failure::TooClose { uav: 1, by_sam: 0 },
+        };
+        let v = serde_json::to_value(&close).unwrap();
+        assert_eq!(v["reason"], FailureReason::TooClose.as_str());
+        assert_eq!(
+            (v["uav"].clone(), v["by_sam"].clone()),
+            (1.into(), 0.into())
+        );
+        assert_eq!(close.caption(), "failure: too close");
     }
 }

@@ -133,3 +133,24 @@ impl Metrics {
         )
     }
 }
+
+/// `metrics.csv` of a run, opened to append rows: started afresh with its header for a
+/// new run (or a resumed one that has none), else checked to have this version's
+/// columns, so that rows never land under another header.
+pub fn open(path: &std::path::Path, fresh: bool) -> anyhow::Result<std::fs::File> {
+    use anyhow::Context;
+    if fresh || !path.exists() {
+        std::fs::write(path, format!("{CSV_HEADER}\n"))?;
+    } else {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        if text.lines().next() != Some(CSV_HEADER) {
+            anyhow::bail!(
+                "{} has other columns than this version writes: move it aside to resume \
+                 (a new one is started)",
+                path.display()
+            );
+        }
+    }
+    Ok(std::fs::OpenOptions::new().append(true).open(path)?)
+}

@@ -18,7 +18,7 @@ use super::exit::ExitState;
 use super::init::Source;
 use super::learner::{frozen, Learner};
 use super::loss::LossStats;
-use super::metrics_csv::{Breakdown, Metrics, CSV_HEADER};
+use super::metrics_csv::{Breakdown, Metrics};
 use super::optim::{clamp_log_std, Adam};
 use super::stats::RunningStats;
 use crate::evaluation::{eval_sets, evaluate, EvalReport, TRAINING_EVAL_SEED};
@@ -391,12 +391,7 @@ pub fn train_until(
     std::fs::create_dir_all(dir)?;
     std::fs::write(run.config(), toml::to_string_pretty(&state.cfg)?)?;
     let fresh = state.round == 0;
-    if fresh {
-        std::fs::write(run.metrics(), format!("{CSV_HEADER}\n"))?;
-    }
-    let mut csv = std::fs::OpenOptions::new()
-        .append(true)
-        .open(run.metrics())?;
+    let mut csv = super::metrics_csv::open(&run.metrics(), fresh)?;
     if state.cfg.bc_steps > 0 && !state.warm_started {
         let t0 = Instant::now();
         let bc = state.warm_start()?;

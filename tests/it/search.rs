@@ -403,9 +403,9 @@ async fn a_clearance_is_kept_by_the_plan_or_named_as_its_failure() {
     body["clearance_km"] = json!(0.0);
     let zero: Value = app.post_plan(&body).await.json().await.unwrap();
     assert_eq!(without_timing(plain.clone()), without_timing(zero));
-    // With 3 km, a success keeps 3 km from the SAM's current range at every step (25 km
-    // while the jammer is within its 50 km, else 40 km); the deterministic plan, which
-    // does not, is searched past.
+    // With a clearance, a success keeps it from the SAM's current range at every step
+    // (25 km while the jammer is within its 50 km, else 40 km); the deterministic plan,
+    // which does not, is searched past.
     let scenarios: Value = app.get("/scenarios").await.json().await.unwrap();
     let sc = crate::api::scenario_info(&scenarios, "fighter-jammer");
     let sam = &sc["sams"][0];
@@ -428,16 +428,26 @@ async fn a_clearance_is_kept_by_the_plan_or_named_as_its_failure() {
             })
             .fold(f64::INFINITY, f64::min)
     };
+    // A start where the fighter waits for its jammer near the ring (the jammer 106 km
+    // out): ask half a km more than the deterministic plan keeps there (and less than
+    // the 5 km the strike from 30 km of the jammed 25 km range allows).
     let mut body = nominal("fighter-jammer");
-    body["clearance_km"] = json!(3.0);
+    body["situation"]["uavs"] = json!([{"x_km": 35.0, "y_km": 75.0}, {"x_km": 5.0, "y_km": 5.0}]);
+    let waiting: Value = app.post_plan(&body).await.json().await.unwrap();
+    assert_eq!(waiting["search"]["searched"], false);
+    let c = margin(&waiting) + 0.5;
+    assert!(
+        c < 4.5,
+        "the deterministic plan keeps {} km",
+        margin(&waiting)
+    );
+    body["clearance_km"] = json!(c);
     let kept: Value = app.post_plan(&body).await.json().await.unwrap();
     assert_eq!(kept["outcome"]["status"], "success", "{}", kept["outcome"]);
-    assert!(margin(&kept) >= 3.0, "{}", margin(&kept));
-    if margin(&plain) < 3.0 {
-        assert_eq!(kept["search"]["searched"], true);
-    }
-    assert_ne!(kept["plan_id"], plain["plan_id"]);
+    assert!(margin(&kept) >= c, "{} < {c}", margin(&kept));
+    assert_eq!(kept["search"]["searched"], true);
     // Without a search, a plan that comes closer fails, naming the UAV and the SAM.
+    let mut body = nominal("fighter-jammer");
     body["clearance_km"] = json!(10.0);
     body["search"] = json!({"mode": "none"});
     let close: Value = app.post_plan(&body).await.json().await.unwrap();
@@ -446,6 +456,19 @@ async fn a_clearance_is_kept_by_the_plan_or_named_as_its_failure() {
         "{}",
         close["outcome"]
     );
+    assert!(close["outcome"]["uav"] == 0 || close["outcome"]["uav"] == 1);
     assert_eq!(close["outcome"]["by_sam"], 0);
     assert_eq!(close["outcome"]["caption"], "failure: too close");
+    // A start already inside the buffer can keep no clearance: 422, saying where.
+    let mut body = nominal("fighter-jammer");
+    body["situation"]["uavs"][0] = json!({"x_km": 80.0 - 45.0, "y_km": 80.0});
+    body["clearance_km"] = json!(6.0);
+    let p = problem(app.post_plan(&body).await, StatusCode::UNPROCESSABLE_ENTITY).await;
+    assert_eq!(p["errors"][0]["field"], "clearance_km", "{p}");
+    assert!(
+        p["errors"][0]["message"].as_str().unwrap().starts_with(
+            "uavs[0] is 45.00 km from sams[0] at the start, inside its 40 km range and the 6 km clearance"
+        ),
+        "{p}"
+    );
 }

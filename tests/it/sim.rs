@@ -562,7 +562,7 @@ fn clearance_fails_a_fighter_or_jammer_near_a_ready_sam_and_changes_nothing_else
     assert_eq!(
         r.info.outcome,
         Some(Outcome::Failure {
-            failure: Failure::TooClose { uav: 0, sam: 0 }
+            failure: Failure::TooClose { uav: 0, by_sam: 0 }
         })
     );
     // A 1 km clearance is kept at 41.5 km: the step is the one without a clearance.
@@ -578,13 +578,20 @@ fn clearance_fails_a_fighter_or_jammer_near_a_ready_sam_and_changes_nothing_else
     sc.clearance_km = 5.0;
     let decoy = [80.0 - 19.5, 80.0];
     let lure = |fighter: [f64; 2]| fly(&sc, &[(heading(fighter, SAM), 250.0), (0.0, 250.0)]);
-    let close = [80.0 - 26.0, 80.0];
+    let close = [80.0 - 25.8, 80.0];
     let mut env = env_mid(&sc, &sit(&[close, decoy], &[SAM]));
     let r = env.step(&lure(close)).unwrap();
+    assert!(
+        r.info
+            .events
+            .iter()
+            .any(|e| e.kind == EventKind::UavDestroyed { uav: 1, by_sam: 0 }),
+        "the SAM fired at the decoy this step"
+    );
     assert_eq!(
         r.info.outcome,
         Some(Outcome::Failure {
-            failure: Failure::TooClose { uav: 0, sam: 0 }
+            failure: Failure::TooClose { uav: 0, by_sam: 0 }
         })
     );
     // A SAM busy from the step's start has no clearance: the fighter closes in while
@@ -599,6 +606,33 @@ fn clearance_fails_a_fighter_or_jammer_near_a_ready_sam_and_changes_nothing_else
     assert!(!r.terminated, "{:?}", r.info.outcome);
     let d = (pos(env.state(), 0)[0] - SAM[0]).hypot(pos(env.state(), 0)[1] - SAM[1]);
     assert!(d < 25.0, "{d}");
+    // Jamming that begins during a step leaves the unjammed range in force for part of
+    // it: the fighter steps from 42.0 to 41.0 km while the jammer comes within its
+    // 50 km (range 40 km, jammed 25 km; 2 km clearance).
+    let mut sc = fj();
+    sc.clearance_km = 2.0;
+    let f0 = [80.0 - 42.0, 80.0];
+    let j0 = [80.0, 80.0 - 50.5];
+    let mut env = env_at(&sc, &sit(&[f0, j0], &[SAM]));
+    let r = env
+        .step(&fly(&sc, &[(heading(f0, SAM), 250.0), (PI / 2.0, 250.0)]))
+        .unwrap();
+    assert!(env.state().sams[0].jammed);
+    assert_eq!(
+        r.info.outcome,
+        Some(Outcome::Failure {
+            failure: Failure::TooClose { uav: 0, by_sam: 0 }
+        })
+    );
+    // Once jammed from the step's start, the jammed range counts: 41.0 to 40.0 km is
+    // 15 km outside the 25 km range.
+    let mut env = env_mid(
+        &sc,
+        &sit(&[[80.0 - 41.0, 80.0], [80.0, 80.0 - 49.0]], &[SAM]),
+    );
+    assert!(env.state().sams[0].jammed);
+    let r = env.step(&fly(&sc, &[(0.0, 250.0), (PI, 12.5)])).unwrap();
+    assert!(!r.terminated, "{:?}", r.info.outcome);
     // ... and a scenario refuses a clearance outside [0, 10] km.
     let mut sc = fj();
     sc.clearance_km = 10.5;

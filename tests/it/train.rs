@@ -115,6 +115,13 @@ fn training_is_bit_identical_for_a_seed_and_resumes_exactly() {
     assert_eq!(first.round, 4);
     let resumed = load_checkpoint(&d3.path().join("checkpoint.json")).unwrap();
     assert_eq!(resumed.round, 4);
+    // A metrics.csv of other columns (an older version's run) is not appended to.
+    let metrics = d3.path().join("metrics.csv");
+    let ours = std::fs::read_to_string(&metrics).unwrap();
+    std::fs::write(&metrics, "global_step,round,charts/SPS,wall_time_s\n").unwrap();
+    let err = train(resumed.clone(), d3.path(), false).unwrap_err();
+    assert!(err.to_string().contains("other columns"), "{err}");
+    std::fs::write(&metrics, ours).unwrap();
     let done = train(resumed, d3.path(), false).unwrap();
     assert_eq!(bits(&done), bits(&a), "resume continues exactly");
 

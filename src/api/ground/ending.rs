@@ -55,9 +55,13 @@ impl MissionEnd {
                 "loiter",
                 format!("circles at the last waypoint, where the plan has it lost to sam{j}"),
             ),
-            (End::None, _) => (
+            (End::None, None) => (
                 "none",
                 "no end item: the firmware's end of mission follows the last waypoint".into(),
+            ),
+            (End::None, Some(j)) => (
+                "none",
+                format!("no end item: the firmware's end of mission follows the last waypoint, where the plan has it lost to sam{j}"),
             ),
         };
         let mut v = format!(

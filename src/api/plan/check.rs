@@ -15,8 +15,9 @@ use crate::fields::FieldErrors;
 use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::robust::Uncertainty;
 use crate::planner::search::{Actions, Prior, SearchMode, SearchOptions};
+use crate::sim::clearance::{too_close, StepStart};
 use crate::sim::scenario::MAX_CLEARANCE_KM;
-use crate::sim::{Mission, Scenario};
+use crate::sim::{Env, Failure, Mission, Scenario};
 
 /// What a request may ask for: the server's limits (or [`Limits::UNLIMITED`] for the
 /// CLI, whose user is the operator). Passed in as a value, so the check knows nothing of
@@ -110,14 +111,7 @@ impl PlanRequest {
                 scenario.max_steps = m;
             }
         }
-        match self.clearance_km {
-            Some(c) if !(0.0..=MAX_CLEARANCE_KM).contains(&c) => errors.push(
-                "clearance_km",
-                format!("must be between 0 and {MAX_CLEARANCE_KM} km (got {c})"),
-            ),
-            Some(c) => scenario.clearance_km = c,
-            None => {}
-        }
+        scenario.clearance_km = self.clearance(&mut errors);
         let sampled = self.sampled(model, &mut errors);
         let origin = self.origin.and_then(|o| {
             GeoOrigin::new(o.lat_deg, o.lon_deg)
@@ -157,6 +151,7 @@ impl PlanRequest {
         let (Some((mission, origin)), true) = (placed, errors.is_empty()) else {
             return Err(errors);
         };
+        clear_start(&mission)?;
         Ok(CheckedPlan {
             plan_id: plan_id(&self.canonical(&mission, origin, start), model.sha256),
             mission,
@@ -362,4 +357,45 @@ fn seed(field: &str, v: Option<u64>, errors: &mut FieldErrors) -> u64 {
         errors.push(field, format!("must be between 0 and {}", i64::MAX));
     }
     v.unwrap_or(0)
+}
+
+impl PlanRequest {
+    /// The safety buffer asked for, km (0 when none; a bad one is named).
+    fn clearance(&self, errors: &mut FieldErrors) -> f64 {
+        match self.clearance_km {
+            Some(c) if !(0.0..=MAX_CLEARANCE_KM).contains(&c) => {
+                errors.push(
+                    "clearance_km",
+                    format!("must be between 0 and {MAX_CLEARANCE_KM} km (got {c})"),
+                );
+                0.0
+            }
+            Some(c) => c,
+            None => 0.0,
+        }
+    }
+}
+
+/// A mission that can keep its clearance from the start: none whose fighter or jammer
+/// is already inside the buffer of a ready SAM (its first step would fail
+/// `too_close`), named under `clearance_km`.
+fn clear_start(mission: &Mission) -> Result<(), FieldErrors> {
+    let (env, _, _) = Env::start(mission);
+    let (sc, st) = (env.scenario(), env.state());
+    let Some(Failure::TooClose { uav, by_sam }) = too_close(sc, st, &StepStart::of(st)) else {
+        return Ok(());
+    };
+    let (s, spec) = (&st.sams[by_sam], &sc.sams[by_sam]);
+    let mut errors = FieldErrors::new();
+    errors.push(
+        "clearance_km",
+        format!(
+            "uavs[{uav}] is {:.2} km from sams[{by_sam}] at the start, inside its {} km range \
+         and the {} km clearance: no plan can keep it",
+            (st.uavs[uav].pos - s.pos).norm(),
+            s.current_range(spec),
+            sc.clearance_km
+        ),
+    );
+    Err(errors)
 }

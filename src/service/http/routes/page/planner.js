@@ -452,9 +452,9 @@ function requestBody() {
   }
   const cap = Number($("max-steps").value);
   if ($("max-steps").value !== "" && Number.isFinite(cap)) body.max_steps = cap;
-  // The safety buffer (0, the default, is no buffer: the same plan and plan id).
-  const clearance = Number($("clearance").value);
-  if ($("clearance").value !== "" && clearance > 0) body.clearance_km = clearance;
+  // The safety buffer (0 is no buffer: the same plan and plan id); the server names a
+  // value out of range.
+  if ($("clearance").value !== "") body.clearance_km = Number($("clearance").value);
   body.search = { mode: $("search-mode").value };
   if ($("uncertain").checked) {
     body.uncertainty = {
