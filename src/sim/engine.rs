@@ -258,10 +258,11 @@ impl Env {
         let st = &mut self.state;
         st.step += 1;
         let mut events = Vec::new();
-        let start = StepStart::of(st);
+        // Only a clearance needs the step's start (no allocation per step without).
+        let start = (sc.clearance_km > 0.0).then(|| StepStart::of(st));
         move_uavs(sc, st, action, &mut events); // 1.
         update_jamming(sc, st, &mut events); // 2.
-        let shot_down = sam_fire(sc, st, &mut events, &start); // 3.
+        let shot_down = sam_fire(sc, st, &mut events, start.as_ref()); // 3.
         fighter_fire(sc, st, &mut events); // 4.
         let outcome = outcome(sc, st, shot_down); // 5.
         let time_s = st.step as f64 * sc.dt_s;
@@ -358,7 +359,7 @@ fn sam_fire(
     sc: &Scenario,
     st: &mut State,
     events: &mut Vec<Event>,
-    start: &StepStart,
+    start: Option<&StepStart>,
 ) -> Option<Failure> {
     let mut shot_down = None;
     for (j, (s, spec)) in st.sams.iter_mut().zip(&sc.sams).enumerate() {
@@ -394,7 +395,7 @@ fn sam_fire(
             }
         }
     }
-    shot_down.or_else(|| too_close(sc, st, start))
+    shot_down.or_else(|| start.and_then(|start| too_close(sc, st, start)))
 }
 
 /// Rule 4, fighter fire: each live fighter destroys every live SAM within its attack
