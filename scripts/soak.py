@@ -245,7 +245,8 @@ def main():
         t_round = time.time()
         for name, port in (("main", PORT), ("health", HEALTH_PORT)):
             try:
-                status, dt = request("GET", "/healthz", timeout=2, port=port)
+                # Never cut short before the bound below decides.
+                status, dt = request("GET", "/healthz", timeout=BODY_TIMEOUT_S, port=port)
                 note(f"slow-body probe {name} {status}")
                 probes[name].append(dt if status == 200 else float("inf"))
             except OSError as e:
