@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 
 use super::engine::{Env, EnvError};
 use super::events::Outcome;
+use super::reward::{potential, RewardKind};
 use super::scenario::{Scenario, UavRole};
+use super::situation::Situation;
 use super::state::State;
 use crate::rng::Rng;
 
@@ -26,6 +28,29 @@ pub struct TrainingRules {
     /// longer than it need be costs a learner only about 6 % of its success reward
     /// (γ = 0.995): too weak a pull toward the shortest mission.
     pub step_cost: f64,
+    /// Potential-based shaping as Ng et al. (1999) define it, for the `shaped`
+    /// reward: the shaping term becomes γΦ(s') − Φ(s) with Φ = 0 at every terminal
+    /// state (γ from [`VecEnv::with_gamma`]), so a failure costs −1 − Φ(s) whenever it
+    /// comes and the discounted return differs from the unshaped one by −Φ(s₀) alone.
+    /// Off: the engine's undiscounted Φ(s') − Φ(s), which keeps the potential earned
+    /// before a terminal step.
+    pub potential_shaping: bool,
+}
+
+/// Failed starts a trainer replays: a share of the episodes that auto-reset start from
+/// them, in turn, instead of a fresh draw (Jiang et al. 2021's prioritised level
+/// replay, with failure as the priority). Empty by default.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Replay {
+    /// The starts, replayed in turn.
+    pub starts: Vec<Situation>,
+    /// Share of resets taken from them.
+    pub share: f64,
+    /// The share accumulated so far (a reset replays when it reaches 1): the choice
+    /// is deterministic, without a random stream of its own.
+    acc: f64,
+    /// The next start to replay.
+    next: usize,
 }
 
 /// Whether no sequence of actions can still win from `state`: some live SAM is ready
@@ -52,6 +77,25 @@ pub fn unwinnable(scenario: &Scenario, state: &State) -> bool {
                 .live_units(scenario, UavRole::Fighter)
                 .all(|(_, us)| us.range_km <= reach)
     })
+}
+
+impl Replay {
+    /// Starts `env`'s next episode: a replayed start when the share is due, else a
+    /// fresh draw. Returns its first observation.
+    fn reset(&mut self, env: &mut Env) -> Vec<f32> {
+        if !self.starts.is_empty() && self.share > 0.0 {
+            self.acc += self.share;
+            if self.acc >= 1.0 {
+                self.acc -= 1.0;
+                let k = self.next % self.starts.len();
+                self.next = k + 1;
+                if let Ok((obs, _)) = env.reset_to(&self.starts[k]) {
+                    return obs;
+                }
+            }
+        }
+        env.reset(None).0
+    }
 }
 
 /// The end of one episode inside a [`VecEnv`].
@@ -97,6 +141,16 @@ pub struct VecEnv {
     act_dim: usize,
     #[serde(default)]
     rules: TrainingRules,
+    /// The discount of [`TrainingRules::potential_shaping`].
+    #[serde(default = "one")]
+    gamma: f64,
+    /// Failed starts replayed at resets.
+    #[serde(default)]
+    replay: Replay,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl VecEnv {
@@ -127,6 +181,8 @@ impl VecEnv {
             obs_dim,
             act_dim,
             rules: TrainingRules::default(),
+            gamma: 1.0,
+            replay: Replay::default(),
         })
     }
 
@@ -134,6 +190,28 @@ impl VecEnv {
     pub fn with_rules(mut self, rules: TrainingRules) -> VecEnv {
         self.rules = rules;
         self
+    }
+
+    /// The same environments with `gamma` as the discount of potential-based shaping.
+    pub fn with_gamma(mut self, gamma: f64) -> VecEnv {
+        self.gamma = gamma;
+        self
+    }
+
+    /// The failed starts replayed at resets.
+    pub fn replay(&self) -> &Replay {
+        &self.replay
+    }
+
+    /// Replays `starts` at a `share` of the resets from now on (the turn restarts).
+    pub fn set_replay(&mut self, starts: Vec<Situation>, share: f64) {
+        let acc = self.replay.acc;
+        self.replay = Replay {
+            starts,
+            share,
+            acc,
+            next: 0,
+        };
     }
 
     /// Number of environments.
@@ -191,18 +269,33 @@ impl VecEnv {
             ended: Vec::new(),
         };
         for (i, env) in self.envs.iter_mut().enumerate() {
+            let shaping =
+                self.rules.potential_shaping && env.scenario().reward == RewardKind::Shaped;
+            let phi_old = if shaping {
+                potential(env.scenario(), env.state())
+            } else {
+                0.0
+            };
             let mut r = env.step(&actions[i * self.act_dim..(i + 1) * self.act_dim])?;
             let mut cut_short = false;
+            // Failure's price: −1, less the potential held before it under
+            // potential-based shaping (Φ is 0 at the terminal state).
+            let fail = -1.0 - phi_old;
+            if shaping {
+                let phi_new = potential(env.scenario(), env.state());
+                // The engine paid Φ(s') − Φ(s); this pays γΦ(s') − Φ(s), or −Φ(s) at the end.
+                r.reward -= phi_new * if r.terminated { 1.0 } else { 1.0 - self.gamma };
+            }
             r.reward -= self.rules.step_cost;
             if self.rules.exact_failure && matches!(r.info.outcome, Some(Outcome::Failure { .. })) {
-                r.reward = -1.0;
+                r.reward = fail;
             }
             if self.rules.stop_unwinnable
                 && r.info.outcome.is_none()
                 && unwinnable(env.scenario(), env.state())
             {
                 cut_short = true;
-                r.reward = -1.0;
+                r.reward = fail;
                 r.terminated = true;
                 r.info.outcome = Some(Outcome::Truncated);
             }
@@ -222,7 +315,7 @@ impl VecEnv {
                 if r.truncated {
                     out.final_obs[i] = Some(r.obs);
                 }
-                out.obs.extend(env.reset(None).0);
+                out.obs.extend(self.replay.reset(env));
             } else {
                 out.obs.extend(r.obs);
             }

@@ -21,5 +21,5 @@ pub fn update(
         minibatch: adv.len(),
         lr: st.cfg.lr_at(frac),
     };
-    minibatch_epochs(st, r, adv, targets, pass)
+    minibatch_epochs(st, r, adv, targets, pass, None)
 }

@@ -25,8 +25,9 @@ pub struct ModelFiles {
 
 /// The algorithm a model records: the trainer's (`ppo`, `a2c`, `trpo`; left out when
 /// `rl` is off), with `+bc` after a behaviour-cloning warm start from the scripted
-/// tactic, `+exit` with search-guided training (so a model that learned without the
-/// tactic never says `bc`) and `+tuned` when it started from another run's network.
+/// tactic, `+exit` with search-guided training, `+improve` with policy improvement at
+/// the policy's own states (so a model that learned without the tactic never says
+/// `bc`) and `+tuned` when it started from another run's network.
 pub fn algorithm_name(cfg: &TrainConfig) -> String {
     let mut parts = Vec::new();
     if cfg.rl {
@@ -37,6 +38,9 @@ pub fn algorithm_name(cfg: &TrainConfig) -> String {
     }
     if cfg.exit.every > 0 {
         parts.push("exit");
+    }
+    if cfg.improve.every > 0 {
+        parts.push("improve");
     }
     if cfg.init_from.is_some() {
         parts.push("tuned");
@@ -152,6 +156,28 @@ pub fn model_card(
             }
         }
         s += "\n";
+    }
+    if cfg.improve.every > 0 {
+        let i = &cfg.improve;
+        s += &format!(
+            "- policy improvement at its own states (beyond the paper, no scripted tactic): every {} rounds, {} fresh starts and up to {} replayed failures; along up to {} failed or slow (> {}× the bound) rollouts, {} candidates at up to {} states each, the best labelled where it beats the policy; imitation λ = {} inside the PPO loss; {} of the resets from the replayed failures",
+            i.every, i.starts, i.replay, i.max_improved, i.slow_factor,
+            i.holds.len() * (i.heading_offsets.len() + i.speed_offsets.len()) * (state.net.act_dim / 2),
+            i.states, i.coef, i.replay_share
+        );
+        if let Some(e) = &state.improve {
+            s += &format!(
+                "; over the run {} rollouts improved, {} states labelled ({} failures turned into successes)",
+                e.improved, e.labelled_states, e.fixed
+            );
+        }
+        s += "\n";
+    }
+    if cfg.ema > 0.0 {
+        s += &format!(
+            "- exported weights: moving average over rounds, β = {}\n",
+            cfg.ema
+        );
     }
     if let Some(b) = state.best.as_ref().filter(|_| cfg.keep_best) {
         s += &format!(

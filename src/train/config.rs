@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use super::improve::params::ImproveConfig;
 use crate::sim::{vec_env::TrainingRules, ActionFrame, ObsLayout, RewardKind};
 
 /// Which algorithm trains the policy.
@@ -210,6 +211,14 @@ pub struct TrainConfig {
     /// Beyond the paper: search-guided training (expert iteration), off unless
     /// `exit.every > 0`; see [`super::exit`].
     pub exit: ExitConfig,
+    /// Beyond the paper: policy improvement at the policy's own states, off unless
+    /// `improve.every > 0`; see [`super::improve`].
+    pub improve: ImproveConfig,
+    /// Beyond the paper: the exported (and evaluated) network is an exponential moving
+    /// average of the trained one's weights, `ema ← ema·β + net·(1 − β)` after every
+    /// round with β = `ema` (0 = off: the trained network itself). Averaging damps the
+    /// last updates' noise, which a deterministic evaluation otherwise inherits.
+    pub ema: f64,
     /// Beyond the paper: fine-tuning. A finished run directory whose exported network
     /// (the best one, with its `keep_best`) and normalisation statistics this run starts
     /// from, instead of a fresh initialisation; its noise is the source's (at most
@@ -267,6 +276,8 @@ impl Default for TrainConfig {
             dagger_steps: 100_000,
             dagger_epochs: 3,
             exit: ExitConfig::default(),
+            improve: ImproveConfig::default(),
+            ema: 0.0,
             init_from: None,
             rl: true,
         }
@@ -374,6 +385,13 @@ impl TrainConfig {
         }
         if !self.rl && self.exit.every == 0 {
             p.push("rl = false needs exit.every > 0 (only search-guided training would be left to learn after the warm start)");
+        }
+        p.extend(self.improve.problems());
+        if !(0.0..1.0).contains(&self.ema) {
+            p.push("ema must lie in [0, 1)");
+        }
+        if self.improve.every > 0 && self.algorithm != Algorithm::Ppo {
+            p.push("improve needs algorithm = \"ppo\" (its labels enter PPO's loss)");
         }
         if self.algorithm == Algorithm::Trpo && self.tricks.shared_trunk {
             p.push("trpo needs tricks.shared_trunk = false (its natural gradient is for the policy alone)");

@@ -228,7 +228,7 @@ fn add_labels(ex: &mut ExitState, mission: &Mission, actions: &[Vec<f32>]) {
 /// A flown action as a label in the network's output range: headings (even
 /// components, where they are angles) wrapped into [−1, 1), speeds and turns clamped
 /// (the environment clamps them).
-fn label(frame: ActionFrame, j: usize, v: f32) -> f32 {
+pub fn label(frame: ActionFrame, j: usize, v: f32) -> f32 {
     if frame.heading_is_angle() && j.is_multiple_of(2) {
         (v + 1.0).rem_euclid(2.0) - 1.0
     } else {

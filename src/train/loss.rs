@@ -139,6 +139,14 @@ pub fn loss_and_grad(
     s
 }
 
+/// A term added to every minibatch step of the policy-gradient loss (PPO's and A2C's),
+/// e.g. the imitation of policy-improvement labels: its gradient goes into the same
+/// gradient as the surrogate's, before the norm clip and the one Adam step.
+pub trait AuxLoss {
+    /// Accumulates the term's gradient at `net` into `grads`; returns its value.
+    fn add_grad(&mut self, net: &ActorCritic, grads: &mut ActorCritic) -> f64;
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

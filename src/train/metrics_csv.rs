@@ -44,6 +44,14 @@ pub struct Metrics {
     pub exit_buffer: Option<usize>,
     /// `exit/imitation_loss`: mean loss of this round's supervised steps on the buffer.
     pub exit_imitation_loss: Option<f64>,
+    /// `improve/…`: this round's policy improvement, if one ran.
+    pub improve: Option<crate::train::improve::ImproveRound>,
+    /// `improve/buffer`: labels held.
+    pub improve_buffer: Option<usize>,
+    /// `improve/replayed`: failed starts replayed at resets.
+    pub improve_replayed: Option<usize>,
+    /// `improve/imitation_loss`: mean imitation term of this round's PPO minibatches.
+    pub improve_imitation_loss: Option<f64>,
 }
 
 /// How an evaluation set's episodes failed.
@@ -61,6 +69,8 @@ pub struct Breakdown {
     pub hold_starts: usize,
     /// Hold starts that succeeded.
     pub hold_solved: usize,
+    /// Mean steps of the successes (the mission time the bar compares).
+    pub mean_steps: Option<f64>,
 }
 
 impl Breakdown {
@@ -73,14 +83,15 @@ impl Breakdown {
             failed_by_uav: r.failed_by_uav.clone(),
             hold_starts: r.hold_starts,
             hold_solved: r.hold_solved,
+            mean_steps: r.mean_steps_to_success,
         }
     }
 
     /// Its CSV cells: the counts, the per-UAV failures joined by `;`, the hold starts'
-    /// success rate (empty without any).
+    /// success rate (empty without any), the successes' mean steps.
     fn cells(b: Option<&Breakdown>) -> String {
         match b {
-            None => ",,,,,".to_string(),
+            None => ",,,,,,".to_string(),
             Some(b) => {
                 let by_uav: Vec<String> = b.failed_by_uav.iter().map(|n| n.to_string()).collect();
                 let rate = if b.hold_starts > 0 {
@@ -88,8 +99,9 @@ impl Breakdown {
                 } else {
                     String::new()
                 };
+                let steps = b.mean_steps.map(|m| format!("{m:.2}")).unwrap_or_default();
                 format!(
-                    "{},{},{},{},{},{rate}",
+                    "{},{},{},{},{},{rate},{steps}",
                     b.shot_down,
                     b.left_map,
                     b.truncated,
@@ -101,14 +113,14 @@ impl Breakdown {
     }
 }
 
-pub const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,exit/imitation_loss,eval/local_shot_down,eval/local_left_map,eval/local_truncated,eval/local_failed_by_uav,eval/local_hold_starts,eval/local_hold_success,eval/wide_shot_down,eval/wide_left_map,eval/wide_truncated,eval/wide_failed_by_uav,eval/wide_hold_starts,eval/wide_hold_success,charts/SPS,wall_time_s";
+pub const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,exit/imitation_loss,improve/failed,improve/slow,improve/still_failed,improve/labelled_states,improve/fixed,improve/buffer,improve/replayed,improve/imitation_loss,eval/local_shot_down,eval/local_left_map,eval/local_truncated,eval/local_failed_by_uav,eval/local_hold_starts,eval/local_hold_success,eval/local_mean_steps,eval/wide_shot_down,eval/wide_left_map,eval/wide_truncated,eval/wide_failed_by_uav,eval/wide_hold_starts,eval/wide_hold_success,eval/wide_mean_steps,charts/SPS,wall_time_s";
 
 impl Metrics {
     pub fn csv(&self) -> String {
         let o = |x: Option<f64>| x.map(|v| format!("{v:.6}")).unwrap_or_default();
         let u = |x: Option<usize>| x.map(|v| v.to_string()).unwrap_or_default();
         format!(
-            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{},{},{},{},{},{},{:.1},{:.2}",
+            "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.8},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1},{:.2}",
             self.global_step,
             self.round,
             self.policy_loss,
@@ -125,6 +137,14 @@ impl Metrics {
             u(self.exit_solved),
             u(self.exit_buffer),
             o(self.exit_imitation_loss),
+            u(self.improve.map(|r| r.failed)),
+            u(self.improve.map(|r| r.slow)),
+            u(self.improve.map(|r| r.still_failed)),
+            u(self.improve.map(|r| r.labelled_states)),
+            u(self.improve.map(|r| r.fixed)),
+            u(self.improve_buffer),
+            u(self.improve_replayed),
+            o(self.improve_imitation_loss),
             Breakdown::cells(self.eval_breakdown[0].as_ref()),
             Breakdown::cells(self.eval_breakdown[1].as_ref()),
             // The wall-clock columns last, so a comparison can cut them off.

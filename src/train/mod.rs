@@ -15,20 +15,24 @@
 //! * [`ppo`], [`a2c`], [`trpo`] — one update rule per algorithm.
 //! * [`bc`] — optional warm start: behaviour cloning of the scripted tactic.
 //! * [`exit`] — optional search-guided training: the plan-time search as teacher.
+//! * [`improve`] — optional policy improvement at the policy's own states.
 //! * [`curves`] — learning curves (mean ± std over seeds) as CSV and SVG.
 //! * [`metrics_csv`] — a round's row of `metrics.csv`.
 //! * [`init`] — fine-tuning from a finished run (`init_from`).
+//! * [`best`] — checkpoint selection on the in-training evaluation (`keep_best`).
 //! * [`run`] — the training loop: progress, evaluation, checkpoints.
 //! * [`artifact`] — the trained model's files: ONNX with metadata, TOML, model card.
 
 pub mod a2c;
 pub mod artifact;
 pub mod bc;
+pub mod best;
 pub mod collect;
 pub mod config;
 pub mod curves;
 pub mod exit;
 pub mod grad;
+pub mod improve;
 pub mod init;
 pub mod learner;
 pub mod loss;

@@ -96,3 +96,21 @@ pub fn clamp_log_std(net: &mut ActorCritic, max: f32) {
         .iter_mut()
         .for_each(|l| *l = l.clamp(LOG_STD_MIN, max));
 }
+
+/// One step of an exponential moving average of `net`'s weights with `beta` (0 = off:
+/// `ema` is left alone): `ema ← β·ema + (1 − β)·net`, started at `net`.
+pub fn ema_step(ema: &mut Option<ActorCritic>, net: &ActorCritic, beta: f64) {
+    if beta <= 0.0 {
+        return;
+    }
+    let Some(avg) = ema.as_mut() else {
+        *ema = Some(net.clone());
+        return;
+    };
+    let b = beta as f32;
+    for (e, w) in avg.param_slices_mut().into_iter().zip(net.param_slices()) {
+        for (e, &w) in e.iter_mut().zip(w) {
+            *e = b * *e + (1.0 - b) * w;
+        }
+    }
+}

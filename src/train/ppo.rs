@@ -4,18 +4,21 @@
 //! are on.
 
 use super::collect::{normalise_advantages, Transitions};
+use super::improve::{Imitation, ImproveState};
 use super::learner::Learner;
-use super::loss::{loss_and_grad, Coefs, LossStats, Minibatch, Surrogate};
+use super::loss::{loss_and_grad, AuxLoss, Coefs, LossStats, Minibatch, Surrogate};
 use super::optim::{clamp_log_std, clip_grad_norm};
 
 /// One PPO update on a round. `targets` are value targets in the value head's units;
-/// `frac` is the remaining fraction of training (1 → 0) for the schedules.
+/// `frac` is the remaining fraction of training (1 → 0) for the schedules; `aux`, if
+/// given, adds its term to every minibatch step.
 pub fn update(
     st: &mut Learner<'_>,
     r: &Transitions,
     adv: &[f32],
     targets: &[f32],
     frac: f64,
+    aux: Option<&mut dyn AuxLoss>,
 ) -> LossStats {
     let cfg = st.cfg;
     let pass = Pass {
@@ -24,7 +27,33 @@ pub fn update(
         minibatch: cfg.minibatch_size,
         lr: cfg.lr_at(frac),
     };
-    minibatch_epochs(st, r, adv, targets, pass)
+    minibatch_epochs(st, r, adv, targets, pass, aux)
+}
+
+/// [`update`] with the imitation term of policy improvement's labels (when `labels`
+/// is given) in every minibatch step; returns the update's statistics and the term's
+/// mean over the steps that drew labels.
+pub fn update_imitating(
+    st: &mut Learner<'_>,
+    (r, adv, targets): (&Transitions, &[f32], &[f32]),
+    frac: f64,
+    labels: Option<&mut ImproveState>,
+) -> (LossStats, Option<f64>) {
+    let (improve, frame, batch) = (&st.cfg.improve, st.cfg.action_frame, st.cfg.minibatch_size);
+    let mut imitation = labels.map(|state| Imitation {
+        state,
+        cfg: improve,
+        frame,
+        default_batch: batch,
+        total: 0.0,
+        calls: 0,
+    });
+    let aux = imitation.as_mut().map(|i| i as &mut dyn AuxLoss);
+    let stats = update(st, r, adv, targets, frac, aux);
+    let loss = imitation
+        .filter(|i| i.calls > 0)
+        .map(|i| i.total / i.calls as f64);
+    (stats, loss)
 }
 
 /// How [`minibatch_epochs`] passes over a round: the one difference between PPO (the
@@ -42,14 +71,15 @@ pub struct Pass {
 }
 
 /// Epochs of shuffled minibatch gradient steps on the loss of eq. 16 (value and
-/// entropy coefficients from the config); shared by PPO and A2C, which differ only in
-/// their [`Pass`].
+/// entropy coefficients from the config), plus `aux`'s term when given; shared by PPO
+/// and A2C, which differ only in their [`Pass`].
 pub fn minibatch_epochs(
     st: &mut Learner<'_>,
     r: &Transitions,
     adv: &[f32],
     targets: &[f32],
     pass: Pass,
+    mut aux: Option<&mut dyn AuxLoss>,
 ) -> LossStats {
     let Pass {
         surrogate,
@@ -91,6 +121,9 @@ pub fn minibatch_epochs(
             };
             let mut grads = st.net.zeros_like();
             let s = loss_and_grad(st.net, &mb, surrogate, coefs, &mut grads);
+            if let Some(aux) = aux.as_deref_mut() {
+                aux.add_grad(st.net, &mut grads);
+            }
             clip_grad_norm(&mut grads, st.cfg.max_grad_norm);
             st.adam
                 .step(st.net.param_slices_mut(), grads.param_slices(), lr);

@@ -11,15 +11,17 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
+pub use super::best::{eval_score, BestNet};
 use super::collect::{collect, gae};
 use super::config::base_scenario;
 use super::config::{Algorithm, TrainConfig, TrainRandomisation};
 use super::exit::ExitState;
+use super::improve::{improve_round, ImproveState};
 use super::init::Source;
 use super::learner::{frozen, Learner};
 use super::loss::LossStats;
 use super::metrics_csv::{Breakdown, Metrics};
-use super::optim::{clamp_log_std, Adam};
+use super::optim::{clamp_log_std, ema_step, Adam};
 use super::stats::RunningStats;
 use crate::evaluation::{eval_sets, evaluate, EvalReport, TRAINING_EVAL_SEED};
 use crate::policy::network::{ActorCritic, NetShape};
@@ -60,37 +62,12 @@ pub struct TrainerState {
     /// Search-guided training's buffer and counters (with `exit.every > 0`).
     #[serde(default)]
     pub exit: Option<ExitState>,
-}
-
-/// A network kept for scoring best on the in-training evaluation set.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct BestNet {
-    /// The round after which it was evaluated.
-    pub round: usize,
-    /// Its score: (successes over both sets, −mean steps of the successes).
-    pub score: (usize, f64),
-    /// The network, normalisation frozen in.
-    pub net: ActorCritic,
-}
-
-/// The score [`BestNet`] ranks by, from an in-training evaluation.
-pub fn eval_score(report: &EvalReport) -> (usize, f64) {
-    let sets: Vec<&crate::evaluation::SetReport> = ["local", "wide"]
-        .iter()
-        .filter_map(|n| report.set(n))
-        .collect();
-    let success: usize = sets.iter().map(|s| s.success).sum();
-    if success == 0 {
-        // No mission to time: the lowest score (and never NaN, which compares false).
-        return (0, f64::NEG_INFINITY);
-    }
-    let steps: f64 = sets
-        .iter()
-        .filter(|s| s.success > 0)
-        .map(|s| s.mean_steps_to_success.unwrap_or(0.0) * s.success as f64)
-        .sum::<f64>()
-        / success as f64;
-    (success, -steps)
+    /// Policy improvement's labels and counters (with `improve.every > 0`).
+    #[serde(default)]
+    pub improve: Option<ImproveState>,
+    /// The moving average of the weights that is exported (with `ema > 0`).
+    #[serde(default)]
+    pub ema: Option<ActorCritic>,
 }
 
 fn env_scenarios(cfg: &TrainConfig, base: &Scenario) -> Vec<Scenario> {
@@ -142,8 +119,9 @@ impl TrainerState {
     pub fn new(cfg: TrainConfig) -> Result<TrainerState> {
         cfg.validate().map_err(anyhow::Error::msg)?;
         let base = base_scenario(&cfg)?;
-        let mut venv =
-            VecEnv::from_scenarios(&env_scenarios(&cfg, &base))?.with_rules(cfg.rules.clone());
+        let mut venv = VecEnv::from_scenarios(&env_scenarios(&cfg, &base))?
+            .with_rules(cfg.rules.clone())
+            .with_gamma(cfg.gamma);
         let obs = venv.reset(Rng::derive(cfg.seed, 1).next_u64());
         let mut init_rng = Rng::derive(cfg.seed, 2);
         let shape = NetShape {
@@ -183,6 +161,8 @@ impl TrainerState {
             warm_started: false,
             best: None,
             exit: None,
+            improve: (cfg.improve.every > 0).then(|| ImproveState::new(cfg.seed)),
+            ema: None,
             cfg,
         })
     }
@@ -223,10 +203,20 @@ impl TrainerState {
         } else {
             ret.clone()
         };
+        let mut imitation_loss = None;
         let stats: LossStats = match cfg.algorithm {
             _ if !cfg.rl => LossStats::default(),
             Algorithm::Ppo => {
-                super::ppo::update(&mut self.learner().0, &rollout, &adv, &targets, frac)
+                let mut improve = self.improve.take();
+                let (s, loss) = super::ppo::update_imitating(
+                    &mut self.learner().0,
+                    (&rollout, &adv, &targets),
+                    frac,
+                    improve.as_mut(),
+                );
+                imitation_loss = loss;
+                self.improve = improve;
+                s
             }
             Algorithm::A2c => {
                 super::a2c::update(&mut self.learner().0, &rollout, &adv, &targets, frac)
@@ -247,6 +237,16 @@ impl TrainerState {
             }
             exit_loss = super::exit::fit(&mut learner, exit);
         }
+        let improve = if cfg.improve.every > 0 && self.round.is_multiple_of(cfg.improve.every) {
+            let net = self.export_net();
+            let state = self
+                .improve
+                .get_or_insert_with(|| ImproveState::new(cfg.seed));
+            Some(improve_round(&cfg.improve, &net, state, &mut self.venv)?)
+        } else {
+            None
+        };
+        ema_step(&mut self.ema, &self.net, cfg.ema);
         self.round += 1;
         self.global_step += cfg.batch_size() as u64;
         let dt = t0.elapsed().as_secs_f64();
@@ -261,6 +261,13 @@ impl TrainerState {
             exit_solved: exit_round.map(|e| e.solved),
             exit_buffer,
             exit_imitation_loss: exit_loss,
+            improve,
+            improve_buffer: self.improve.as_ref().map(|i| i.len()),
+            improve_replayed: self
+                .improve
+                .as_ref()
+                .map(|_| self.venv.replay().starts.len()),
+            improve_imitation_loss: imitation_loss,
             global_step: self.global_step,
             round: self.round,
             policy_loss: stats.policy_loss,
@@ -296,7 +303,10 @@ impl TrainerState {
 
     /// The network as it would be exported now (current normalisation frozen in).
     pub fn export_net(&self) -> ActorCritic {
-        frozen(&self.cfg, &self.net, &self.obs_stats)
+        match (&self.ema, self.cfg.ema > 0.0) {
+            (Some(ema), true) => frozen(&self.cfg, ema, &self.obs_stats),
+            _ => frozen(&self.cfg, &self.net, &self.obs_stats),
+        }
     }
 
     /// The behaviour-cloning warm start ([`super::bc::warm_start`]) on this run.

@@ -244,6 +244,7 @@ fn training_rules_cut_unwinnable_episodes_short_and_pay_failure_exactly() {
         exact_failure: false,
         stop_unwinnable: true,
         step_cost: 0.0,
+        potential_shaping: false,
     })
     .expect("the episode was cut short");
     assert!(end.cut_short && terminated);
@@ -268,6 +269,7 @@ fn training_rules_cut_unwinnable_episodes_short_and_pay_failure_exactly() {
         exact_failure: true,
         stop_unwinnable: false,
         step_cost: 0.0,
+        potential_shaping: false,
     });
     assert_eq!(exact, -1.0);
     assert!(
@@ -288,6 +290,7 @@ fn exit_config() -> TrainConfig {
         exact_failure: true,
         stop_unwinnable: true,
         step_cost: 0.0,
+        potential_shaping: false,
     };
     c.total_steps = 4 * 1024;
     c.eval_every = 2;

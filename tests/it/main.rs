@@ -8,6 +8,7 @@ mod flyable;
 mod ground;
 mod hardening;
 mod helpers;
+mod improve;
 mod learning;
 mod load;
 mod policy;

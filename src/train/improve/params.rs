@@ -1,0 +1,104 @@
+//! The settings of policy improvement at the policy's own states ([`super`]), one
+//! documented struct read from the run file's `[improve]` table.
+
+use serde::{Deserialize, Serialize};
+
+/// Settings of policy improvement at the policy's own states (off unless `every > 0`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ImproveConfig {
+    /// Run an improvement round every this many rounds (0 = off).
+    pub every: usize,
+    /// Fresh starts drawn per improvement round (from the environments' own
+    /// randomisations); the deterministic policy flies each once.
+    pub starts: usize,
+    /// Rollouts improved per round at most, failures first (each costs
+    /// `states × candidates` lockstep rollouts), so a round's cost is bounded.
+    pub max_improved: usize,
+    /// A success is also improved when its mission is longer than this many times the
+    /// physical lower bound (`sim::bound`); 0: failures only.
+    pub slow_factor: f64,
+    /// States of one rollout tried at most; they are spread evenly over it, at least
+    /// `stride` steps apart.
+    pub states: usize,
+    /// Smallest step between two tried states of one rollout.
+    pub stride: usize,
+    /// Heading (or turn) offsets tried on each UAV, in action units (π rad for a
+    /// heading), on top of the policy's mean.
+    pub heading_offsets: Vec<f32>,
+    /// Speed offsets tried on each UAV, in action units (±2 saturate at the limits).
+    pub speed_offsets: Vec<f32>,
+    /// For how many steps a candidate's offset is held before the policy flies on.
+    /// A single step is the classic rollout improvement; longer holds let one label
+    /// stand for a manoeuvre the policy cannot find one step at a time.
+    pub holds: Vec<u32>,
+    /// A success counts as an improvement on a slower one only when it is at least
+    /// this many steps shorter.
+    pub min_gain_steps: u32,
+    /// How many steps of the winning candidate are labelled (at most its hold): the
+    /// state tried and the ones its offset carries it through.
+    pub label_steps: usize,
+    /// Labels kept at most (a recent window: the oldest go first, since their states
+    /// came from older policies).
+    pub buffer: usize,
+    /// λ of the imitation term inside the PPO loss (one optimiser and schedule,
+    /// DAPG-style): `policy + vf·value + λ·Σ w·imitation / Σ w` per minibatch.
+    pub coef: f64,
+    /// Labelled rows drawn per PPO minibatch (0: the minibatch size).
+    pub batch: usize,
+    /// Failed starts kept for replay (0 = no replay): each round re-flies them and
+    /// drops those the policy now wins.
+    pub replay: usize,
+    /// Share of training episodes started from the replayed failures (Jiang et al.
+    /// 2021's prioritised level replay, with failure as the priority).
+    pub replay_share: f64,
+}
+
+impl Default for ImproveConfig {
+    fn default() -> Self {
+        ImproveConfig {
+            every: 0,
+            starts: 32,
+            max_improved: 8,
+            slow_factor: 1.15,
+            states: 12,
+            stride: 3,
+            heading_offsets: vec![-0.5, -0.2, 0.2, 0.5],
+            speed_offsets: vec![-2.0, 2.0],
+            holds: vec![1, 4, 16],
+            min_gain_steps: 2,
+            label_steps: 4,
+            buffer: 20_000,
+            coef: 1.0,
+            batch: 0,
+            replay: 256,
+            replay_share: 0.25,
+        }
+    }
+}
+
+impl ImproveConfig {
+    /// The problems of these settings, each named.
+    pub fn problems(&self) -> Vec<&'static str> {
+        let mut p = Vec::new();
+        if self.every == 0 {
+            return p;
+        }
+        if self.holds.is_empty() || self.holds.contains(&0) {
+            p.push("improve.holds needs at least one hold, each of at least one step");
+        }
+        if self.heading_offsets.is_empty() && self.speed_offsets.is_empty() {
+            p.push("improve needs heading_offsets or speed_offsets");
+        }
+        if self.states == 0 || self.stride == 0 || self.label_steps == 0 {
+            p.push("improve.states, improve.stride and improve.label_steps must be positive");
+        }
+        if !(0.0..=1.0).contains(&self.replay_share) {
+            p.push("improve.replay_share must lie in [0, 1]");
+        }
+        if self.coef.is_nan() || self.coef < 0.0 {
+            p.push("improve.coef must be at least 0");
+        }
+        p
+    }
+}
