@@ -14,9 +14,9 @@
 //! label here is one state and the action that did better there than the policy.
 
 pub mod buffer;
-pub mod round;
 pub mod params;
+pub mod round;
 
 pub use buffer::{Imitation, ImproveState};
-pub use round::{improve_round, ImproveRound};
 pub use params::ImproveConfig;
+pub use round::{improve_round, ImproveRound};
