@@ -18,7 +18,8 @@ final_seed="${FINAL_SEED:-2512202625}"
 . scripts/lib/runs.sh
 out=runs/improve
 mkdir -p docs/experiments
-private_bin "$out"
+# BIN=path evaluates with a binary already built (e.g. while runs still train with it).
+if [ -n "${BIN:-}" ]; then bin=$BIN; else private_bin "$out"; fi
 list=$(mktemp)
 for sc in $scenarios; do
   for seed in $seed_list; do
@@ -28,7 +29,7 @@ for sc in $scenarios; do
 done
 run_list "$list" "$jobs" "$out/errors.log"
 rm -f "$list"
-csv=docs/experiments/improve-final.csv
+csv=${CSV:-docs/experiments/improve-final.csv}
 echo "scenario,policy,seed,search,set,episodes,success_rate,mean_steps,mean_bound,train_wall_s,shot_down,left_map,truncated,failed_by_uav,hold_starts,hold_solved" >"$csv"
 for sc in $scenarios; do
   for seed in $seed_list scripted; do

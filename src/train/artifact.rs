@@ -165,6 +165,9 @@ pub fn model_card(
             i.holds.len() * (i.heading_offsets.len() + i.speed_offsets.len()) * (state.net.act_dim / 2),
             i.states, i.coef, i.replay_share
         );
+        if i.max_slow > 0 {
+            s += &format!(", and up to {} more slow ones", i.max_slow);
+        }
         if let Some(e) = &state.improve {
             s += &format!(
                 "; over the run {} rollouts improved, {} states labelled ({} failures turned into successes)",

@@ -33,6 +33,8 @@ fn improve_config() -> TrainConfig {
     c.improve.max_improved = 3;
     c.improve.states = 4;
     c.improve.holds = vec![1, 4];
+    c.improve.max_slow = 2;
+    c.improve.horizon_factor = 3.0;
     c.ema = 0.9;
     c
 }
@@ -221,4 +223,24 @@ fn a_share_of_resets_starts_from_the_replayed_failures_in_turn() {
         replayed.iter().enumerate().all(|(k, &i)| i == k % 2),
         "in turn: {replayed:?}"
     );
+}
+
+#[test]
+fn the_recipes_and_probes_parse_and_validate() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/learn/improve");
+    let mut n = 0;
+    for dir in [root.clone(), root.join("probes")] {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let text = std::fs::read_to_string(&path).unwrap();
+                let cfg: TrainConfig =
+                    toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                cfg.validate()
+                    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                n += 1;
+            }
+        }
+    }
+    assert!(n >= 7, "{n} files");
 }

@@ -15,12 +15,22 @@ pub struct ImproveConfig {
     /// Rollouts improved per round at most, failures first (each costs
     /// `states × candidates` lockstep rollouts), so a round's cost is bounded.
     pub max_improved: usize,
+    /// Slow successes improved per round on top of `max_improved` (0: only those
+    /// `max_improved` leaves after the failures), so that labels that shorten missions
+    /// keep coming while failures are many.
+    pub max_slow: usize,
     /// A success is also improved when its mission is longer than this many times the
     /// physical lower bound (`sim::bound`); 0: failures only.
     pub slow_factor: f64,
     /// States of one rollout tried at most; they are spread evenly over it, at least
     /// `stride` steps apart.
     pub states: usize,
+    /// With `f > 0`, a candidate is flown at most `⌈f · b⌉ + 10` steps, `b` the lower
+    /// bound on the steps still needed from the state tried (`sim::bound`): a success
+    /// later than that is no label worth its cost, and failed rollouts that wander to
+    /// the step cap (fixed-wing orbits) otherwise cost up to 1000 steps per candidate.
+    /// 0: to the end of the episode.
+    pub horizon_factor: f64,
     /// Smallest step between two tried states of one rollout.
     pub stride: usize,
     /// Heading (or turn) offsets tried on each UAV, in action units (π rad for a
@@ -60,9 +70,11 @@ impl Default for ImproveConfig {
             every: 0,
             starts: 32,
             max_improved: 8,
+            max_slow: 0,
             slow_factor: 1.15,
             states: 12,
             stride: 3,
+            horizon_factor: 0.0,
             heading_offsets: vec![-0.5, -0.2, 0.2, 0.5],
             speed_offsets: vec![-2.0, 2.0],
             holds: vec![1, 4, 16],
@@ -95,6 +107,9 @@ impl ImproveConfig {
         }
         if !(0.0..=1.0).contains(&self.replay_share) {
             p.push("improve.replay_share must lie in [0, 1]");
+        }
+        if self.horizon_factor.is_nan() || self.horizon_factor < 0.0 {
+            p.push("improve.horizon_factor must be at least 0");
         }
         if self.coef.is_nan() || self.coef < 0.0 {
             p.push("improve.coef must be at least 0");

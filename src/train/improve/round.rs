@@ -119,11 +119,13 @@ pub fn improve_round(
     kept.rotate_left(n_old);
     kept.truncate(cfg.replay);
     venv.set_replay(kept, cfg.replay_share);
-    let targets = fresh_failures
+    let fails: Vec<Target> = fresh_failures
         .into_iter()
         .chain(failures)
-        .chain(slow)
-        .take(cfg.max_improved);
+        .take(cfg.max_improved)
+        .collect();
+    let n_slow = cfg.max_improved - fails.len() + cfg.max_slow;
+    let targets = fails.into_iter().chain(slow.into_iter().take(n_slow));
     let cands = candidates(cfg, net.act_dim);
     for t in targets {
         out.improved += 1;
@@ -176,6 +178,17 @@ fn improve_rollout(
             }
         } else {
             max_steps.saturating_sub(env.episode_step()).max(1)
+        };
+        let limit = match cfg.horizon_factor {
+            f if f > 0.0 => {
+                let b = remaining_steps(env.scenario(), env.state());
+                if b.is_finite() {
+                    limit.min((f * b).ceil() as u32 + 10)
+                } else {
+                    limit
+                }
+            }
+            _ => limit,
         };
         let starts = vec![(env.clone(), obs.clone()); cands.len()];
         let frame = env.scenario().action_frame;
