@@ -200,7 +200,19 @@ async fn the_rollouts_gauge_is_summed_over_the_engine_threads() {
     let dir = tempfile::tempdir().unwrap();
     let model = loiter_model(dir.path());
     let models = format!("{},{}", models_dir().display(), model.display());
-    let served = Served::start(&["--workers", "2", "--models", &models], &[]);
+    // The request timeout is long: the plans are long on purpose, and on a busy
+    // machine the default 10 s cuts them (408) before the gauge is read.
+    let served = Served::start(
+        &[
+            "--workers",
+            "2",
+            "--models",
+            &models,
+            "--request-timeout-s",
+            "300",
+        ],
+        &[],
+    );
     let client = reqwest::Client::new();
     let metrics = || async {
         client
@@ -225,7 +237,7 @@ async fn the_rollouts_gauge_is_summed_over_the_engine_threads() {
         .collect();
     let mut seen = Vec::new();
     let t0 = Instant::now();
-    while !plans.iter().all(|p| p.is_finished()) && t0.elapsed() < Duration::from_secs(60) {
+    while !plans.iter().all(|p| p.is_finished()) && t0.elapsed() < Duration::from_secs(300) {
         let text = metrics().await;
         seen.push((
             metric(&text, "sead_plans_in_flight"),
