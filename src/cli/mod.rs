@@ -102,6 +102,19 @@ pub fn init_tracing(format: LogFormat) {
     };
 }
 
+impl Command {
+    /// Whether the command serves clients over sockets: a client that hangs up mid-answer
+    /// must cost that connection only, so the process ignores SIGPIPE (the others let
+    /// it end them quietly, as `simulate | head` expects).
+    pub fn writes_to_sockets(&self) -> bool {
+        #[cfg(feature = "serve")]
+        if matches!(self, Command::Serve(_)) {
+            return true;
+        }
+        false
+    }
+}
+
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {

@@ -2,7 +2,8 @@
 //! load"): a search's budget is work, never time, so its plan does not depend on the
 //! threads, the batching or the requests beside it; slow bodies time out and make room
 //! at the connection cap; probes have a listener of their own; hyper's own errors are
-//! problem details; unknown codings are refused; SIGHUP reloads the tokens; ONNX
+//! problem details; unknown codings are refused; SIGHUP reloads the tokens; a client
+//! that hangs up never ends the service; ONNX
 //! Runtime writes nothing under the home; the engine's gauge is summed over its threads.
 
 use std::io::{BufRead, BufReader, Write};
@@ -268,6 +269,57 @@ async fn the_rollouts_gauge_is_summed_over_the_engine_threads() {
         "idle: {idle}"
     );
     assert_eq!(metric(&idle, "sead_plans_in_flight"), 0.0);
+}
+
+/// The service process, not the in-process app: SIGPIPE's disposition is the binary's.
+/// It was once left at the default (for `simulate | head`), and the first client to hang
+/// up while its answer was being written ended the whole service (CI saw four plans die
+/// with `IncompleteMessage` on a busy machine).
+#[test]
+fn a_client_that_hangs_up_costs_its_connection_never_the_service() {
+    let served = Served::start(&[], &[]);
+    let pid = served.child.id() as i32;
+    // The signal a write into a reset connection raises, delivered outright.
+    for _ in 0..3 {
+        // SAFETY: kill(2) on the child's own pid.
+        assert_eq!(unsafe { libc::kill(pid, libc::SIGPIPE) }, 0);
+    }
+    // And clients that really hang up mid-answer: the page's script is read in part,
+    // then the connection is reset (SO_LINGER 0) with the rest still coming.
+    for _ in 0..20 {
+        let mut s = TcpStream::connect(("127.0.0.1", served.port)).unwrap();
+        s.write_all(b"GET /assets/planner.js HTTP/1.1\r\nhost: x\r\n\r\n")
+            .unwrap();
+        let mut first = [0u8; 1];
+        let _ = std::io::Read::read(&mut s, &mut first);
+        let linger = libc::linger {
+            l_onoff: 1,
+            l_linger: 0,
+        };
+        // SAFETY: setsockopt(2) on a socket we own, with a `linger` of the size given.
+        let set = unsafe {
+            libc::setsockopt(
+                std::os::fd::AsRawFd::as_raw_fd(&s),
+                libc::SOL_SOCKET,
+                libc::SO_LINGER,
+                (&linger as *const libc::linger).cast(),
+                std::mem::size_of::<libc::linger>() as libc::socklen_t,
+            )
+        };
+        assert_eq!(set, 0);
+    }
+    std::thread::sleep(Duration::from_millis(200));
+    let answer = raw_exchange(
+        served.port,
+        b"GET /healthz HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n",
+    );
+    assert!(answer.starts_with("HTTP/1.1 200"), "{answer}");
+    let mut child = served;
+    assert!(
+        child.child.try_wait().unwrap().is_none(),
+        "the service ended: {:?}",
+        child.log.lock().unwrap()
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
