@@ -3,7 +3,7 @@
 # scripted tactic: scripts/fixed-wing/<scenario>.toml, PPO + search-guided training),
 # seed SEED (default 1), JOBS runs at a time (default 2). Each run keeps the network that
 # scored best on the trainer's own evaluation set. Then, once each:
-#   - exports it to models/<scenario>.onnx with its card (held-out 1000 + 1000,
+#   - exports it to models/baselines/<scenario>-exit.onnx with its card (held-out 1000 + 1000,
 #     deterministic, from `train --export`);
 #   - evaluates it on the same held-out sets with the default `auto` search, and the
 #     scripted tactic (limited the same way) and the unlimited shipped models beside it;
@@ -27,7 +27,8 @@ run_list "$list" "$jobs" $out/errors.log
 rm -f "$list"
 for sc in fighter-jammer-fixed-wing fighter-decoy-fixed-wing; do
   # The finished run, evaluated on the held-out sets and exported with its card.
-  $bin train --resume --out "$out/$sc/seed$seed" --export "models/$sc.onnx" --eval-episodes 1000 --quiet
+  # Since issue 25 these are the named baselines, not the defaults.
+  $bin train --resume --out "$out/$sc/seed$seed" --export "models/baselines/$sc-exit.onnx" --eval-episodes 1000 --quiet
 done
 csv=docs/experiments/fixed-wing.csv
 echo "scenario,policy,search,set,episodes,success_rate,mean_steps,mean_bound" >"$csv"
@@ -43,10 +44,10 @@ for s in r['sets']:
 }
 for base in fighter-jammer fighter-decoy; do
   sc=$base-fixed-wing
-  row "$sc" "models/$sc.onnx" none
-  row "$sc" "models/$sc.onnx" auto
+  row "$sc" "models/baselines/$sc-exit.onnx" none
+  row "$sc" "models/baselines/$sc-exit.onnx" auto
   row "$sc" scripted none
-  row "$base" "models/$base.onnx" none
+  row "$base" "models/baselines/$base-clone.onnx" none
   row "$base" scripted none
 done
 cat "$csv"

@@ -342,6 +342,46 @@ async fn authentication_on_and_off() {
 }
 
 #[tokio::test]
+async fn the_named_baselines_are_served_beside_the_defaults_on_request() {
+    // `models/baselines/` holds the defaults issue 25 replaced, renamed; a directory is
+    // read without its subdirectories, so they are served only when named.
+    let app =
+        spawn_app_with(|c| c.models = vec![models_dir(), models_dir().join("baselines")]).await;
+    let v: Value = app.get("/models").await.json().await.unwrap();
+    let models = v["models"].as_array().unwrap();
+    assert_eq!(models.len(), 8, "{v}");
+    for (name, algorithm) in [
+        ("fighter-jammer-clone", "ppo+bc"),
+        ("fighter-decoy-clone", "ppo+bc"),
+        ("fighter-jammer-fixed-wing-exit", "ppo+exit"),
+        ("fighter-decoy-fixed-wing-exit", "ppo+exit"),
+    ] {
+        let m = models
+            .iter()
+            .find(|m| m["name"] == name)
+            .unwrap_or_else(|| panic!("{name}: {v}"));
+        assert_eq!(m["algorithm"], algorithm, "{m}");
+        assert_eq!(m["default_for_scenario"], false, "{m}");
+        let scenario = m["scenario"].as_str().unwrap();
+        let mut body = nominal(scenario);
+        body["model"] = json!(name);
+        let plan: Value = app.post_plan(&body).await.json().await.unwrap();
+        assert_eq!(plan["model"]["name"], name);
+        assert_eq!(
+            plan["outcome"]["status"], "success",
+            "{name}: {}",
+            plan["outcome"]
+        );
+    }
+    // The defaults are still the learned ones.
+    for m in models.iter().filter(|m| m["default_for_scenario"] == true) {
+        assert_eq!(m["algorithm"], "ppo+improve", "{m}");
+    }
+    let only: Value = spawn_app().await.get("/models").await.json().await.unwrap();
+    assert_eq!(only["models"].as_array().unwrap().len(), 4, "{only}");
+}
+
+#[tokio::test]
 async fn models_health_metrics_and_docs() {
     let app = spawn_app().await;
     let v: Value = app.get("/models").await.json().await.unwrap();
@@ -361,8 +401,10 @@ async fn models_health_metrics_and_docs() {
         .json()
         .await
         .unwrap();
-    assert_eq!(m["observation"], "markov/1");
-    assert_eq!(m["obs_dim"], 22);
+    // The shipped default since issue 25: the rotation-free `ego` observation.
+    assert_eq!(m["observation"], "ego/1");
+    assert_eq!(m["obs_dim"], 24);
+    assert_eq!(m["algorithm"], "ppo+improve");
     assert!(m["eval"]["sets"].is_array());
     let h: Value = app.get("/readyz").await.json().await.unwrap();
     assert_eq!(h["status"], "ready");

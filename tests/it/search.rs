@@ -137,13 +137,17 @@ fn auto_search_rescues_a_start_the_deterministic_rollout_fails() {
 #[test]
 fn the_shipped_models_failures_are_rescued_by_auto_search() {
     // The deterministic rollouts that fail on the trainer's evaluation starts (not the
-    // held-out ones) succeed with the default search.
+    // held-out ones) succeed with the default search. The shipped networks fail well
+    // under 1 % of `wide` starts, so the first three failures among 2000 are taken.
     for name in ["fighter-jammer", "fighter-decoy"] {
         let policy = shipped(name);
         let sc = policy.scenario().clone();
         let log_std = policy.meta().log_std.clone();
         let mut failures = 0;
-        for s in &eval_sets(&sc, 300, TRAINING_EVAL_SEED)[1].situations {
+        for s in &eval_sets(&sc, 2000, TRAINING_EVAL_SEED)[1].situations {
+            if failures == 3 {
+                break;
+            }
             let m = Mission::new(sc.clone(), s.clone()).unwrap();
             let searched = plan_with_search(
                 &m,
@@ -164,7 +168,10 @@ fn the_shipped_models_failures_are_rescued_by_auto_search() {
                 assert!(!searched.report.searched, "auto does not search a success");
             }
         }
-        assert!(failures > 0, "{name}: no failing start to rescue among 300");
+        assert!(
+            failures > 0,
+            "{name}: no failing start to rescue among 2000"
+        );
     }
 }
 

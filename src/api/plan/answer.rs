@@ -233,28 +233,28 @@ pub struct EventDto {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({
     "schema_version": 2,
-    "plan_id": "8005a09f9d01e7076abc36e0088c616a",
+    "plan_id": "4c8bb51076c6d82dd0efd902c96217df",
     "scenario": "fighter-jammer",
-    "model": {"name": "fighter-jammer", "version": "1", "algorithm": "ppo+bc",
-              "sha256": "09f0a87722d88b37fa3988103b3612fed627c6a5f69e85462fd4dddf4f94e934"},
+    "model": {"name": "fighter-jammer", "version": "1", "algorithm": "ppo+improve",
+              "sha256": "973ad3307ba0cbeb564e4d39f80a2ec9ee093ab54d4f15bc82cc65fde88e76d7"},
     "deterministic": true,
     "outcome": {"status": "success", "reason": null, "uav": null, "by_sam": null, "caption": "success"},
-    "steps": 37, "dt_s": 4.0, "mission_time_s": 148.0, "start_t_s": 0.0,
+    "steps": 40, "dt_s": 4.0, "mission_time_s": 160.0, "start_t_s": 0.0,
     "decisions": [{"step": 1, "t_s": 0.0, "commands": [
-        {"uav": 0, "role": "fighter", "heading_compass_deg": 42.851, "heading_math_rad": 0.8229, "speed_mps": 250.0},
-        {"uav": 1, "role": "jammer", "heading_compass_deg": 38.297, "heading_math_rad": 0.9024, "speed_mps": 250.0}]}],
-    "trajectory": [{"uav": 0, "role": "fighter", "points": [{"t_s": 0.0, "x_km": 40.0, "y_km": 40.0}, {"t_s": 4.0, "x_km": 40.680, "y_km": 40.733}]}],
-    "events": [{"step": 21, "t_s": 84.0, "kind": "jamming_on", "caption": "jamming on", "label": "jamming on (SAM 0)",
-                "milestone": true, "sam": 0, "uav": null, "x_km": 43.471, "y_km": 46.105},
-               {"step": 37, "t_s": 148.0, "kind": "sam_destroyed", "caption": "SAM destroyed", "label": "SAM 0 destroyed by the fighter",
+        {"uav": 0, "role": "fighter", "heading_compass_deg": 52.607, "heading_math_rad": 0.6526, "speed_mps": 151.12},
+        {"uav": 1, "role": "jammer", "heading_compass_deg": 10.010, "heading_math_rad": 1.3961, "speed_mps": 246.57}]}],
+    "trajectory": [{"uav": 0, "role": "fighter", "points": [{"t_s": 0.0, "x_km": 40.0, "y_km": 40.0}, {"t_s": 4.0, "x_km": 40.480, "y_km": 40.367}]}],
+    "events": [{"step": 23, "t_s": 92.0, "kind": "jamming_on", "caption": "jamming on", "label": "jamming on (SAM 0)",
+                "milestone": true, "sam": 0, "uav": null, "x_km": 40.638, "y_km": 49.916},
+               {"step": 40, "t_s": 160.0, "kind": "sam_destroyed", "caption": "SAM destroyed", "label": "SAM 0 destroyed by the fighter",
                 "milestone": true, "sam": 0, "uav": 0, "x_km": 80.0, "y_km": 80.0}],
     "search": {"mode": "auto", "searched": false, "candidates": 0, "iterations": 0, "succeeded": 0, "winner": null,
                "deterministic_outcome": {"status": "success", "reason": null, "uav": null, "by_sam": null, "caption": "success"},
-               "deterministic_steps": 37, "cut_short": false, "compute_ms": 0.0},
+               "deterministic_steps": 40, "cut_short": false, "compute_ms": 0.0},
     "waypoints": [{"uav": 0, "role": "fighter", "altitude_m": 1000.0, "acceptance_radius_m": 100.0, "fidelity_m": 200.0,
                    "waypoints": [
-        {"t_s": 0.0, "x_km": 40.0, "y_km": 40.0, "speed_mps": 250.0},
-        {"t_s": 36.0, "x_km": 46.149, "y_km": 46.572, "speed_mps": 249.96}]}]
+        {"t_s": 0.0, "x_km": 40.0, "y_km": 40.0, "speed_mps": 151.12},
+        {"t_s": 4.0, "x_km": 40.480, "y_km": 40.367, "speed_mps": 151.12}]}]
 }))]
 pub struct PlanResponse {
     /// The version of this answer's schema ([`PLAN_SCHEMA_VERSION`]): a client reads

@@ -9,13 +9,13 @@ use utoipa::ToSchema;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({
     "name": "fighter-decoy", "version": "1", "scenario": "fighter-decoy", "default_for_scenario": true,
-    "algorithm": "ppo+bc", "sha256": "b01b23778a87af66c29b7e3054de83f975067972c7b694dbfd6f12fcb2ec9347",
-    "observation": "markov/1", "obs_dim": 22,
-    "action_layout": "v1:fighter.heading,fighter.speed,decoy.heading,decoy.speed", "act_dim": 4,
-    "train_seed": 1, "train_steps": 300032,
+    "algorithm": "ppo+improve", "sha256": "af659677c5965fad9de3ae15b234d7c1a42ea1563f631a2c22cae5496c8b280f",
+    "observation": "ego/1", "obs_dim": 24,
+    "action_layout": "v2:fighter.heading_to_sam,fighter.speed,decoy.heading_to_sam,decoy.speed", "act_dim": 4,
+    "train_seed": 2, "train_steps": 2000896,
     "eval": {"scenario": "fighter-decoy", "policy": "ppo", "seed": 6822363689211920385_u64,
              "sets": [{"name": "local", "episodes": 1000, "success": 1000, "success_rate": 1.0,
-                       "shot_down": 0, "left_map": 0, "truncated": 0, "mean_steps_to_success": 58.9}]}
+                       "shot_down": 0, "left_map": 0, "truncated": 0, "mean_steps_to_success": 62.8}]}
 }))]
 pub struct ModelInfoDto {
     /// Model name.
@@ -30,7 +30,7 @@ pub struct ModelInfoDto {
     pub algorithm: String,
     /// SHA-256 of the file.
     pub sha256: String,
-    /// Observation layout and version, e.g. `markov/1`.
+    /// Observation layout and version, e.g. `ego/1`.
     pub observation: String,
     /// Observation length.
     pub obs_dim: usize,
@@ -50,9 +50,9 @@ pub struct ModelInfoDto {
 /// `GET /models`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({"models": [{"name": "fighter-jammer", "version": "1", "scenario": "fighter-jammer",
-    "default_for_scenario": true, "algorithm": "ppo+bc", "sha256": "09f0a87722d88b37fa3988103b3612fed627c6a5f69e85462fd4dddf4f94e934",
-    "observation": "markov/1", "obs_dim": 22, "action_layout": "v1:fighter.heading,fighter.speed,jammer.heading,jammer.speed",
-    "act_dim": 4, "train_seed": 1, "train_steps": 300032, "eval": null}]}))]
+    "default_for_scenario": true, "algorithm": "ppo+improve", "sha256": "973ad3307ba0cbeb564e4d39f80a2ec9ee093ab54d4f15bc82cc65fde88e76d7",
+    "observation": "ego/1", "obs_dim": 24, "action_layout": "v2:fighter.heading_to_sam,fighter.speed,jammer.heading_to_sam,jammer.speed",
+    "act_dim": 4, "train_seed": 3, "train_steps": 2000896, "eval": null}]}))]
 pub struct ModelList {
     /// The loaded models.
     pub models: Vec<ModelInfoDto>,
