@@ -6,7 +6,7 @@
 #   - exports it to models/baselines/<scenario>-exit.onnx with its card (held-out 1000 + 1000,
 #     deterministic, from `train --export`);
 #   - evaluates it on the same held-out sets with the default `auto` search, and the
-#     scripted tactic (limited the same way) and the unlimited shipped models beside it;
+#     scripted tactic (limited the same way) and the unlimited clones (models/baselines/*-clone) beside it;
 # and writes docs/experiments/fixed-wing.csv and the learning curves.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -28,7 +28,11 @@ rm -f "$list"
 for sc in fighter-jammer-fixed-wing fighter-decoy-fixed-wing; do
   # The finished run, evaluated on the held-out sets and exported with its card.
   # Since issue 25 these are the named baselines, not the defaults.
-  $bin train --resume --out "$out/$sc/seed$seed" --export "models/baselines/$sc-exit.onnx" --eval-episodes 1000 --quiet
+  # A copy without its metrics.csv is resumed (older runs' columns would stop it).
+  copy=$(mktemp -d)
+  cp "$out/$sc/seed$seed/checkpoint.json" "$out/$sc/seed$seed/config.toml" "$copy/"
+  $bin train --resume --out "$copy" --export "models/baselines/$sc-exit.onnx" --eval-episodes 1000 --quiet
+  rm -rf "$copy"
 done
 csv=docs/experiments/fixed-wing.csv
 echo "scenario,policy,search,set,episodes,success_rate,mean_steps,mean_bound" >"$csv"

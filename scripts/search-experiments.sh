@@ -17,7 +17,8 @@ cargo build --release --locked --quiet
 bin=target/release/sead-planner
 out=docs/experiments
 for sc in fighter-jammer fighter-decoy; do
-  model=models/$sc.onnx
+  # The tables in docs/experiments.md are of the models shipped then (the clones).
+  model=models/baselines/$sc-clone.onnx
   "$bin" eval --policy scripted --scenario "$sc" --json --timed >"$out/search-$sc-scripted.json"
   "$bin" eval --policy "$model" --json --timed --search none >"$out/search-$sc-none.json"
   "$bin" eval --policy "$model" --json --timed --search auto >"$out/search-$sc-auto.json"

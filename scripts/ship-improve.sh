@@ -19,7 +19,7 @@ sel=docs/experiments/improve-selection.csv
 [ -f "$sel" ] || echo "scenario,seed,set,episodes,success_rate,mean_steps,chosen" >"$sel"
 for sc in $scenarios; do
   rows=$(mktemp)
-  for d in "$out/$sc"/seed*; do
+  for d in "$out/$sc"/seed[0-9]*; do
     [ -f "$d/policy.json" ] || continue
     seed=${d##*seed}
     $bin eval --policy "$d/policy.json" --scenario "$sc" --episodes 1000 --seed "$trainer_seed" --search none --json \
@@ -33,19 +33,23 @@ for s in r['sets']:
   done
   chosen=$(python3 - "$rows" <<'EOF'
 import collections, sys
-score = collections.defaultdict(lambda: [0.0, 0.0])
+score = collections.defaultdict(lambda: [0, 0.0])
 for line in open(sys.argv[1]):
-    sc, seed, _, _, rate, steps = line.strip().split(',')
-    score[seed][0] += float(rate)
+    sc, seed, _, episodes, rate, steps = line.strip().split(',')
+    score[seed][0] += round(float(rate) * int(episodes))
     score[seed][1] += float(steps or 1e9)
-# Highest summed success, then the fewest summed mean steps, then the lowest seed.
+if not score:
+    sys.exit("no finished seed (a policy.json) to choose from")
+# Most successes over both sets, then the fewest summed mean steps, then the lowest seed.
 print(min(score, key=lambda k: (-score[k][0], score[k][1], int(k))))
 EOF
 )
   # Replace any earlier selection of this scenario.
   grep -v "^$sc," "$sel" >"$sel.tmp" || true
   awk -F, -v c="$chosen" 'BEGIN{OFS=","} {print $0, ($2==c ? "yes" : "no")}' "$rows" >>"$sel.tmp"
-  mv "$sel.tmp" "$sel"
+  # Rows in one order whatever the order of the calls.
+  { head -n 1 "$sel.tmp"; tail -n +2 "$sel.tmp" | sort -t, -k1,1 -k2,2n -k3,3; } >"$sel"
+  rm -f "$sel.tmp"
   rm -f "$rows"
   echo "$sc: seed $chosen"
   # A finished run resumed exports its kept network (and evaluates it on the held-out
@@ -79,8 +83,9 @@ for r in csv.DictReader(open(sel)):
 for seed in sorted(by, key=int):
     l, w = by[seed]["local"], by[seed]["wide"]
     mark = " (shipped)" if seed == chosen else ""
-    print("| %s%s | %.1f %% | %.1f %% | %.1f / %.1f |" % (seed, mark, 100 * float(l["success_rate"]),
-          100 * float(w["success_rate"]), float(l["mean_steps"]), float(w["mean_steps"])))
+    steps = lambda r: "%.1f" % float(r["mean_steps"]) if r["mean_steps"] else "–"
+    print("| %s%s | %.1f %% | %.1f %% | %s / %s |" % (seed, mark, 100 * float(l["success_rate"]),
+          100 * float(w["success_rate"]), steps(l), steps(w)))
 print()
 print("On the fresh seed 2512202625 (nothing was chosen on it; 1000 + 1000 starts,")
 print("deterministic, then with the service's `auto` search), beside the tactic and the")
