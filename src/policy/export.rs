@@ -1,6 +1,6 @@
 //! Export of an [`ActorCritic`] to a self-contained ONNX model (opset 17): weights as
 //! initializers, `Sub`/`Div`/`Clip` for the observation Z-score, `Gemm` + `Tanh` for the
-//! layers, a dynamic batch dimension, and the contract metadata in `metadata_props`.
+//! layers (the mean head `Tanh`, or `Clip` to [-1, 1] for the linear one), a dynamic batch dimension, and the contract metadata in `metadata_props`.
 //! Also the inverse inspection used by the loader: reading metadata and checking the
 //! graph's inputs and outputs against the contract.
 
@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use prost::Message;
 
 use super::contract::{ContractError, PolicyMeta, INPUT_OBS, OUTPUT_ACTION, OUTPUT_VALUE};
-use super::network::{ActorCritic, Dense};
+use super::network::{ActorCritic, Dense, MeanHead};
 use super::onnx_proto as pb;
 
 const FLOAT: i32 = pb::tensor_proto::DataType::Float as i32;
@@ -137,7 +137,19 @@ pub fn to_onnx(net: &ActorCritic, meta: &PolicyMeta) -> Vec<u8> {
     ));
     let ha = g.trunk("actor", "obs_n", &net.actor);
     g.gemm("mu_head", &ha, &net.mu_head, 1.0, 0.0, "mu_pre");
-    g.tanh("mu_head.tanh", "mu_pre", OUTPUT_ACTION);
+    match net.mean_head {
+        MeanHead::Tanh => g.tanh("mu_head.tanh", "mu_pre", OUTPUT_ACTION),
+        MeanHead::Linear => {
+            g.inits.push(tensor("action_lo", &[], &[-1.0]));
+            g.inits.push(tensor("action_hi", &[], &[1.0]));
+            g.nodes.push(node(
+                "Clip",
+                "mu_head.clip",
+                &["mu_pre", "action_lo", "action_hi"],
+                OUTPUT_ACTION,
+            ));
+        }
+    }
     let hc = match &net.critic {
         Some(c) => g.trunk("critic", "obs_n", c),
         None => ha,

@@ -1,6 +1,7 @@
 //! The actor-critic network every policy is: observation Z-score (eq. 17, with the
-//! statistics frozen into the model) and clipping, tanh hidden layers, a tanh mean head
-//! (the deterministic action in [-1, 1]) and a linear value head. The trunk is either
+//! statistics frozen into the model) and clipping, tanh hidden layers, a mean head
+//! ([`MeanHead`]: tanh, or linear with the action clipped; either way the deterministic
+//! action lies in [-1, 1]) and a linear value head. The trunk is either
 //! shared by actor and critic (paper §4.3.3) or separate (the ablation).
 //!
 //! This forward pass is the reference the ONNX export must reproduce; the trainers
@@ -129,6 +130,57 @@ impl Default for NetShape {
     }
 }
 
+/// How the mean head's pre-activation becomes the Gaussian's mean and the
+/// deterministic action.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MeanHead {
+    /// μ = tanh(pre), the deterministic action μ (the paper's). Its gradient, ∝ 1 − μ²,
+    /// vanishes at the bounds, where full speed and "straight at the SAM" are.
+    #[default]
+    Tanh,
+    /// μ = pre, unbounded; the deterministic action is μ clipped to [-1, 1], as the
+    /// environment clips a sampled action. The gradient never vanishes (issue 25).
+    Linear,
+}
+
+impl MeanHead {
+    /// The name a config file gives it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MeanHead::Tanh => "tanh",
+            MeanHead::Linear => "linear",
+        }
+    }
+
+    /// The Gaussian's mean from the head's pre-activation.
+    #[inline]
+    pub fn mean(self, pre: f32) -> f32 {
+        match self {
+            MeanHead::Tanh => pre.tanh(),
+            MeanHead::Linear => pre,
+        }
+    }
+
+    /// The deterministic action from the Gaussian's mean.
+    #[inline]
+    pub fn action(self, mean: f32) -> f32 {
+        match self {
+            MeanHead::Tanh => mean,
+            MeanHead::Linear => mean.clamp(-1.0, 1.0),
+        }
+    }
+
+    /// d mean / d pre, written in terms of the mean.
+    #[inline]
+    pub fn slope(self, mean: f32) -> f32 {
+        match self {
+            MeanHead::Tanh => 1.0 - mean * mean,
+            MeanHead::Linear => 1.0,
+        }
+    }
+}
+
 /// Gaussian-policy actor-critic: the parameters of one policy.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ActorCritic {
@@ -146,8 +198,11 @@ pub struct ActorCritic {
     pub actor: Vec<Dense>,
     /// Critic trunk; `None` when the trunk is shared.
     pub critic: Option<Vec<Dense>>,
-    /// Mean head; its tanh output is the deterministic action.
+    /// Mean head; see `mean_head` for what its output means.
     pub mu_head: Dense,
+    /// The mean head's activation (absent in files written before issue 25: tanh).
+    #[serde(default)]
+    pub mean_head: MeanHead,
     /// Value head (in normalised value units when value normalisation is on).
     pub v_head: Dense,
     /// State-independent log standard deviation of the Gaussian policy.
@@ -211,6 +266,7 @@ impl ActorCritic {
             actor,
             critic,
             mu_head,
+            mean_head: MeanHead::Tanh,
             v_head,
             log_std: vec![-0.5; act_dim],
             value_scale: 1.0,
@@ -371,7 +427,8 @@ impl ActorCritic {
         let ha = Self::trunk(&self.actor, &z);
         let mut mu = vec![0.0; self.act_dim];
         self.mu_head.forward(&ha, &mut mu);
-        mu.iter_mut().for_each(|v| *v = v.tanh());
+        let head = self.mean_head;
+        mu.iter_mut().for_each(|v| *v = head.action(head.mean(*v)));
         let hc = match &self.critic {
             Some(c) => Self::trunk(c, &z),
             None => ha,

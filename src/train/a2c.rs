@@ -20,6 +20,7 @@ pub fn update(
         epochs: 1,
         minibatch: adv.len(),
         lr: st.cfg.lr_at(frac),
+        log_std_max: st.cfg.log_std_ceiling(frac),
     };
     minibatch_epochs(st, r, adv, targets, pass, None)
 }

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 pub use super::improve::params::ImproveConfig;
+use crate::policy::network::MeanHead;
 use crate::sim::{vec_env::TrainingRules, ActionFrame, ObsLayout, RewardKind};
 
 /// Which algorithm trains the policy.
@@ -157,10 +158,24 @@ pub struct TrainConfig {
     /// the paper's setting). A noisy policy can survive to the step cap while its mean
     /// flies off the map, so a low ceiling keeps the noise from growing into that trap.
     pub log_std_max: f32,
-    /// The initial mean of every speed output, in action units (0: mid speed, the
-    /// paper's initialisation; 1: full speed). A policy that starts at full speed has to
-    /// learn where to slow down, instead of learning to speed up from a weak pull.
+    /// Beyond the paper: over the last `log_std_anneal` of training, the ceiling on log σ
+    /// falls linearly from `log_std_max` to this value (unset: no annealing). The
+    /// trainer scores a noisy policy and the bar its mean; a late, small σ lets the
+    /// policy keep the tighter margins its mean can afford (issue 25).
+    pub log_std_final: Option<f32>,
+    /// The fraction of training, at its end, over which `log_std_final` is reached.
+    pub log_std_anneal: f64,
+    /// The initial bias of every speed output's mean head (0: mid speed, the paper's
+    /// initialisation). With `mean_head = "linear"` it is the initial mean speed action
+    /// itself (1: full speed); with `"tanh"` it is the pre-activation, so 1 starts at
+    /// tanh(1) ≈ 0.76 of the action range (what issue 25's shipped recipes used). A
+    /// policy that starts fast has to learn where to slow down, instead of learning to
+    /// speed up from a weak pull.
     pub init_speed: f32,
+    /// Beyond the paper: the mean head's activation. `tanh` (the paper's) saturates
+    /// where the fast tactic flies; `linear` keeps its gradient there and clips the
+    /// deterministic action (the exported graph ends in `Clip`, the contract unchanged).
+    pub mean_head: MeanHead,
     /// Reward function.
     pub reward: RewardKind,
     /// Observation layout.
@@ -190,6 +205,14 @@ pub struct TrainConfig {
     /// both sets, then the shorter mean mission) and export it instead of the last one:
     /// checkpoint selection on the trainer's own evaluation set, never the held-out one.
     pub keep_best: bool,
+    /// Beyond the paper: with `keep_best`, the `select_top` best networks of the
+    /// in-training evaluations are kept and, at the end, scored again on this many
+    /// starts per set of the same trainer's set; the best of them is exported (0 = off:
+    /// the best on `eval_episodes`). A best of ~200 evaluations on a small set is partly
+    /// luck; the larger set takes most of it out (issue 25).
+    pub select_episodes: usize,
+    /// Networks kept for the final selection on `select_episodes`.
+    pub select_top: usize,
     /// Write a checkpoint every this many rounds (0 = only at the end).
     pub checkpoint_every: usize,
     /// Beyond the paper: transitions of scripted-tactic demonstrations to clone before
@@ -254,7 +277,10 @@ impl Default for TrainConfig {
             hidden: vec![64, 64],
             init_log_std: -0.5,
             log_std_max: 0.5,
+            log_std_final: None,
+            log_std_anneal: 0.3,
             init_speed: 0.0,
+            mean_head: MeanHead::Tanh,
             reward: RewardKind::Shaped,
             observation: ObsLayout::Markov,
             action_frame: ActionFrame::Absolute,
@@ -269,6 +295,8 @@ impl Default for TrainConfig {
             eval_episodes: 100,
             checkpoint_every: 50,
             keep_best: false,
+            select_episodes: 0,
+            select_top: 5,
             bc_steps: 0,
             bc_epochs: 10,
             bc_lr: None,
@@ -343,6 +371,19 @@ impl TrainConfig {
         }
     }
 
+    /// The ceiling on log σ at `frac`, the remaining fraction of training (1 → 0):
+    /// `log_std_max` until `frac` falls below `log_std_anneal`, then linearly down to
+    /// `log_std_final` at the end (when set).
+    pub fn log_std_ceiling(&self, frac: f64) -> f32 {
+        match self.log_std_final {
+            Some(last) if frac < self.log_std_anneal => {
+                let t = (frac / self.log_std_anneal) as f32;
+                last + (self.log_std_max - last) * t
+            }
+            _ => self.log_std_max,
+        }
+    }
+
     /// The entropy-bonus coefficient of the loss (eq. 16): `ent_coef` when
     /// `tricks.entropy` is on (eq. 15), else 0.
     pub fn entropy_coef(&self) -> f64 {
@@ -376,6 +417,17 @@ impl TrainConfig {
             || self.init_log_std > self.log_std_max
         {
             p.push("log_std_max must be at least -5 and at least init_log_std");
+        }
+        if let Some(last) = self.log_std_final {
+            if !(-5.0..=self.log_std_max).contains(&last) {
+                p.push("log_std_final must lie in [-5, log_std_max]");
+            }
+        }
+        if !(self.log_std_anneal > 0.0 && self.log_std_anneal <= 1.0) {
+            p.push("log_std_anneal must lie in (0, 1]");
+        }
+        if self.select_episodes > 0 && (!self.keep_best || self.select_top == 0) {
+            p.push("select_episodes needs keep_best = true and select_top > 0");
         }
         if !(-1.0..=1.0).contains(&self.init_speed) {
             p.push("init_speed must lie in [-1, 1]");

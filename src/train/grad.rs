@@ -3,7 +3,7 @@
 //! several times faster than a general autodiff library here, and builds in seconds.
 //! `tests` keeps a finite-difference check of every gradient.
 
-use crate::policy::network::{dot, ActorCritic, Dense};
+use crate::policy::network::{dot, ActorCritic, Dense, MeanHead};
 
 /// Activations of a batch, kept for the backward pass.
 #[derive(Clone, Debug, Default)]
@@ -16,7 +16,7 @@ pub struct Tape {
     pub actor: Vec<Vec<f32>>,
     /// Output of each critic trunk layer; empty when the trunk is shared.
     pub critic: Vec<Vec<f32>>,
-    /// Policy mean after tanh, `n × act_dim`.
+    /// The Gaussian's mean after the mean head's activation ([`MeanHead`]), `n × act_dim`.
     pub mu: Vec<f32>,
     /// Value head output in the head's units (normalised when value normalisation is
     /// on), `n`.
@@ -59,7 +59,9 @@ pub fn forward(net: &ActorCritic, obs: &[f32]) -> Tape {
         }
     }
     let ha = actor.last().unwrap_or(&z);
-    let mu = layer_forward(&net.mu_head, ha, n, true);
+    let mut mu = layer_forward(&net.mu_head, ha, n, false);
+    let head = net.mean_head;
+    mu.iter_mut().for_each(|m| *m = head.mean(*m));
     let hc = if net.critic.is_some() {
         critic.last().unwrap_or(&z)
     } else {
@@ -134,7 +136,7 @@ fn trunk_backward(
 }
 
 /// Accumulates into `grads` the gradient of a loss whose derivatives with respect to
-/// the tape's outputs are `dmu` (post-tanh mean, `n × act_dim`), `dv` (value head
+/// the tape's outputs are `dmu` (the Gaussian's mean, `n × act_dim`), `dv` (value head
 /// output, `n`) and `dlog_std` (`act_dim`).
 pub fn backward(
     net: &ActorCritic,
@@ -147,7 +149,7 @@ pub fn backward(
     let n = tape.n;
     let mut dmu_pre = dmu.to_vec();
     for (d, m) in dmu_pre.iter_mut().zip(&tape.mu) {
-        *d *= 1.0 - m * m;
+        *d *= net.mean_head.slope(*m);
     }
     let ha = tape.actor.last().unwrap_or(&tape.z);
     let need = !net.actor.is_empty();
@@ -188,15 +190,21 @@ pub fn jvp_mean(net: &ActorCritic, tape: &Tape, t: &ActorCritic) -> Vec<f32> {
     let n = tape.n;
     let mut x: &[f32] = &tape.z;
     let mut dx: Vec<f32> = vec![0.0; tape.z.len()];
-    let layers: Vec<(&Dense, &Dense, &Vec<f32>)> = net
+    let layers: Vec<(&Dense, &Dense, &Vec<f32>, MeanHead)> = net
         .actor
         .iter()
         .zip(&t.actor)
         .zip(&tape.actor)
-        .map(|((l, tl), a)| (l, tl, a))
-        .chain(std::iter::once((&net.mu_head, &t.mu_head, &tape.mu)))
+        .map(|((l, tl), a)| (l, tl, a, MeanHead::Tanh))
+        .chain(std::iter::once((
+            &net.mu_head,
+            &t.mu_head,
+            &tape.mu,
+            net.mean_head,
+        )))
         .collect();
-    for (l, tl, act) in layers {
+    // Hidden layers are tanh; the last entry is the mean head with its own activation.
+    for (l, tl, act, activation) in layers {
         let mut dy = vec![0.0; n * l.n_out];
         for b in 0..n {
             let xb = &x[b * l.n_in..(b + 1) * l.n_in];
@@ -206,7 +214,7 @@ pub fn jvp_mean(net: &ActorCritic, tape: &Tape, t: &ActorCritic) -> Vec<f32> {
                 let tw = &tl.w[o * l.n_in..(o + 1) * l.n_in];
                 let dpre = dot(w, dxb) + dot(tw, xb) + tl.b[o];
                 let a = act[b * l.n_out + o];
-                dy[b * l.n_out + o] = dpre * (1.0 - a * a);
+                dy[b * l.n_out + o] = dpre * activation.slope(a);
             }
         }
         dx = dy;
@@ -232,13 +240,18 @@ mod tests {
 
     #[test]
     fn gradients_match_finite_differences_shared_and_separate() {
-        for shared in [true, false] {
+        for (shared, head) in [
+            (true, MeanHead::Tanh),
+            (false, MeanHead::Tanh),
+            (true, MeanHead::Linear),
+        ] {
             let mut rng = Rng::seed_from_u64(11);
             let shape = NetShape {
                 hidden: vec![7, 5],
                 shared,
             };
             let mut net = ActorCritic::new(4, 3, &shape, true, &mut rng);
+            net.mean_head = head;
             net.mu_head.w.iter_mut().for_each(|w| *w *= 50.0);
             let n = 3;
             let obs: Vec<f32> = (0..n * 4).map(|_| rng.range(-1.0, 1.0) as f32).collect();
@@ -276,19 +289,26 @@ mod tests {
             assert_eq!(k, n_params);
             assert!(
                 worst < 2e-3,
-                "shared={shared}: worst relative error {worst}"
+                "shared={shared}, {head:?}: worst relative error {worst}"
             );
         }
     }
 
     #[test]
     fn jvp_matches_finite_differences() {
+        for head in [MeanHead::Tanh, MeanHead::Linear] {
+            jvp_matches_finite_differences_with(head);
+        }
+    }
+
+    fn jvp_matches_finite_differences_with(head: MeanHead) {
         let mut rng = Rng::seed_from_u64(5);
         let shape = NetShape {
             hidden: vec![6, 6],
             shared: false,
         };
         let mut net = ActorCritic::new(4, 2, &shape, true, &mut rng);
+        net.mean_head = head;
         net.mu_head.w.iter_mut().for_each(|w| *w *= 30.0);
         let obs: Vec<f32> = (0..5 * 4).map(|_| rng.range(-1.0, 1.0) as f32).collect();
         let mut t = net.zeros_like();
@@ -312,7 +332,7 @@ mod tests {
             let num = (p[i] - m[i]) / (2.0 * eps);
             assert!(
                 (num - jv[i]).abs() < 2e-3 * (1.0 + num.abs()),
-                "{i}: {num} vs {}",
+                "{head:?} {i}: {num} vs {}",
                 jv[i]
             );
         }

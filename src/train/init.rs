@@ -96,6 +96,13 @@ pub fn initial_from(
             }
         ));
     }
+    if src.net.mean_head != cfg.mean_head {
+        p.push(format!(
+            "its mean head is `{}`, this run's `{}`",
+            src.net.mean_head.as_str(),
+            cfg.mean_head.as_str()
+        ));
+    }
     if src.cfg.tricks.obs_norm != cfg.tricks.obs_norm
         || src.cfg.tricks.value_norm != cfg.tricks.value_norm
     {

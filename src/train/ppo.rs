@@ -26,6 +26,7 @@ pub fn update(
         epochs: cfg.epochs,
         minibatch: cfg.minibatch_size,
         lr: cfg.lr_at(frac),
+        log_std_max: cfg.log_std_ceiling(frac),
     };
     minibatch_epochs(st, r, adv, targets, pass, aux)
 }
@@ -68,6 +69,8 @@ pub struct Pass {
     pub minibatch: usize,
     /// Learning rate of every step.
     pub lr: f64,
+    /// The ceiling log σ is clamped to after every step (the config's, annealed).
+    pub log_std_max: f32,
 }
 
 /// Epochs of shuffled minibatch gradient steps on the loss of eq. 16 (value and
@@ -86,6 +89,7 @@ pub fn minibatch_epochs(
         epochs,
         minibatch,
         lr,
+        log_std_max,
     } = pass;
     let coefs = &Coefs {
         vf: st.cfg.vf_coef,
@@ -127,7 +131,7 @@ pub fn minibatch_epochs(
             clip_grad_norm(&mut grads, st.cfg.max_grad_norm);
             st.adam
                 .step(st.net.param_slices_mut(), grads.param_slices(), lr);
-            clamp_log_std(st.net, st.cfg.log_std_max);
+            clamp_log_std(st.net, log_std_max);
             total.policy_loss += s.policy_loss;
             total.value_loss += s.value_loss;
             total.entropy += s.entropy;

@@ -11,7 +11,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
-pub use super::best::{eval_score, BestNet};
+pub use super::best::{eval_score, keep_candidate, select, BestNet};
 use super::collect::{collect, gae};
 use super::config::base_scenario;
 use super::config::{Algorithm, TrainConfig, TrainRandomisation};
@@ -59,6 +59,13 @@ pub struct TrainerState {
     /// The best network on the in-training evaluation so far (with `keep_best`).
     #[serde(default)]
     pub best: Option<BestNet>,
+    /// The `select_top` best networks on the in-training evaluation so far, best first
+    /// (with `select_episodes > 0`), for the final selection on the larger set.
+    #[serde(default)]
+    pub candidates: Vec<BestNet>,
+    /// Whether the final selection on `select_episodes` has run (it sets `best`).
+    #[serde(default)]
+    pub selected: bool,
     /// Search-guided training's buffer and counters (with `exit.every > 0`).
     #[serde(default)]
     pub exit: Option<ExitState>,
@@ -135,6 +142,7 @@ impl TrainerState {
             cfg.tricks.orthogonal_init,
             &mut init_rng,
         );
+        net.mean_head = cfg.mean_head;
         // Speeds are the odd action components.
         for b in net.mu_head.b.iter_mut().skip(1).step_by(2) {
             *b = cfg.init_speed;
@@ -160,6 +168,8 @@ impl TrainerState {
             wall_time_s: 0.0,
             warm_started: false,
             best: None,
+            candidates: Vec::new(),
+            selected: false,
             exit: None,
             improve: (cfg.improve.every > 0).then(|| ImproveState::new(cfg.seed)),
             ema: None,
@@ -453,13 +463,20 @@ pub fn train_until(
             m.eval_success_wide = report.set("wide").map(|s| s.success_rate);
             m.eval_breakdown = ["local", "wide"].map(|n| report.set(n).map(Breakdown::of));
             if cfg.keep_best {
-                let score = eval_score(&report);
-                if state.best.as_ref().is_none_or(|b| score > b.score) {
-                    state.best = Some(BestNet {
-                        round: state.round,
-                        score,
-                        net,
-                    });
+                let candidate = BestNet {
+                    round: state.round,
+                    score: eval_score(&report),
+                    net,
+                };
+                if cfg.select_episodes > 0 {
+                    keep_candidate(&mut state.candidates, candidate.clone(), cfg.select_top);
+                }
+                if state
+                    .best
+                    .as_ref()
+                    .is_none_or(|b| candidate.score > b.score)
+                {
+                    state.best = Some(candidate);
                 }
             }
         }
@@ -492,6 +509,30 @@ pub fn train_until(
         if cfg.checkpoint_every > 0 && state.round.is_multiple_of(cfg.checkpoint_every) {
             save_checkpoint(&state, &run.checkpoint())?;
         }
+    }
+    if state.finished() && state.cfg.select_episodes > 0 && !state.selected {
+        let t0 = Instant::now();
+        let cfg = &state.cfg;
+        let rescore = |net: &ActorCritic| -> Result<(usize, f64)> {
+            let report = evaluate_net(cfg, net, cfg.select_episodes, TRAINING_EVAL_SEED)?;
+            Ok(eval_score(&report))
+        };
+        if let Some(best) = select(&state.candidates, rescore)? {
+            if progress {
+                eprintln!(
+                    "selection on {} + {} starts: round {} of {} candidates ({} successes, {:.1} steps)",
+                    state.cfg.select_episodes,
+                    state.cfg.select_episodes,
+                    best.round,
+                    state.candidates.len(),
+                    best.score.0,
+                    -best.score.1
+                );
+            }
+            state.best = Some(best);
+        }
+        state.selected = true;
+        state.wall_time_s += t0.elapsed().as_secs_f64();
     }
     save_checkpoint(&state, &run.checkpoint())?;
     Ok(state)

@@ -108,7 +108,7 @@ pub fn update(
     targets: &[f32],
     frac: f64,
 ) -> LossStats {
-    let mut stats = policy_step(st, r, adv);
+    let mut stats = policy_step(st, r, adv, st.cfg.log_std_ceiling(frac));
     let lr = st.cfg.lr_at(frac);
     stats.value_loss = fit_critic(st, r, targets, lr);
     stats.entropy = gaussian_entropy(&st.net.log_std);
@@ -122,7 +122,7 @@ pub fn update(
 ///
 /// Kept whole: the steps share θ_old's tape and gradient, and read as the algorithm
 /// in Schulman et al.'s order.
-fn policy_step(st: &mut Learner<'_>, r: &Transitions, adv: &[f32]) -> LossStats {
+fn policy_step(st: &mut Learner<'_>, r: &Transitions, adv: &[f32], log_std_max: f32) -> LossStats {
     let cfg = st.cfg.clone();
     let ent = cfg.entropy_coef();
     let a_dim = st.net.act_dim;
@@ -210,7 +210,7 @@ fn policy_step(st: &mut Learner<'_>, r: &Transitions, adv: &[f32]) -> LossStats 
     if !accepted {
         tracing::debug!("trpo: line search found no acceptable step");
     }
-    clamp_log_std(st.net, st.cfg.log_std_max);
+    clamp_log_std(st.net, log_std_max);
     stats.approx_kl = kl_final;
     stats
 }

@@ -3,7 +3,7 @@
 
 use sead_planner::policy::contract::{keys, PolicyMeta};
 use sead_planner::policy::export::{inspect, to_onnx};
-use sead_planner::policy::network::{ActorCritic, NetShape};
+use sead_planner::policy::network::{ActorCritic, MeanHead, NetShape};
 use sead_planner::policy::{ContractError, OnnxPolicy, RuntimeError};
 use sead_planner::rng::Rng;
 use sead_planner::sim::{ObsLayout, Scenario};
@@ -55,11 +55,13 @@ fn check_with_onnx_checker(bytes: &[u8]) {
 
 #[test]
 fn export_passes_the_onnx_checker_and_matches_the_rust_forward_pass() {
-    for (sc, shared) in [
-        (Scenario::fighter_jammer(), true),
-        (Scenario::fighter_decoy(), false),
+    for (sc, shared, head) in [
+        (Scenario::fighter_jammer(), true, MeanHead::Tanh),
+        (Scenario::fighter_decoy(), false, MeanHead::Tanh),
+        (Scenario::fighter_jammer(), true, MeanHead::Linear),
     ] {
-        let net = known_net(&sc, shared);
+        let mut net = known_net(&sc, shared);
+        net.mean_head = head;
         let meta = PolicyMeta::for_scenario(&sc, "known-weights", "fixture");
         let bytes = to_onnx(&net, &meta);
         check_with_onnx_checker(&bytes);
@@ -81,10 +83,24 @@ fn export_passes_the_onnx_checker_and_matches_the_rust_forward_pass() {
                 .zip(&reference.value)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0f32, f32::max);
-            assert!(da <= 1e-5, "{} batch {n}: max |Δaction| = {da}", sc.name);
-            assert!(dv <= 1e-5, "{} batch {n}: max |Δvalue| = {dv}", sc.name);
+            assert!(
+                da <= 1e-5,
+                "{} {head:?} batch {n}: max |Δaction| = {da}",
+                sc.name
+            );
+            assert!(
+                dv <= 1e-5,
+                "{} {head:?} batch {n}: max |Δvalue| = {dv}",
+                sc.name
+            );
             // The actions are not trivially zero: the test could fail.
             assert!(action.iter().any(|a| a.abs() > 0.1));
+            // Either head keeps the action inside the layout's range; the linear head's
+            // large weights reach the bounds, so its clip is exercised.
+            assert!(action.iter().all(|a| (-1.0..=1.0).contains(a)));
+            if head == MeanHead::Linear && n == 256 {
+                assert!(action.iter().any(|a| a.abs() == 1.0));
+            }
         }
     }
 }

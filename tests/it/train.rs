@@ -388,6 +388,9 @@ fn fine_tuning_starts_from_a_finished_run_and_wider_layers_compute_the_same() {
     assert!(
         refused(elsewhere).contains("it played `fighter-jammer`, this run plays `fighter-decoy`")
     );
+    let mut linear = tune.clone();
+    linear.mean_head = sead_planner::policy::network::MeanHead::Linear;
+    assert!(refused(linear).contains("its mean head is `tanh`, this run's `linear`"));
     let mut other = tune.clone();
     other.observation = sead_planner::sim::ObsLayout::Ego;
     assert!(refused(other).contains("its observation is `markov`, this run's `ego`"));
@@ -404,6 +407,82 @@ fn fine_tuning_starts_from_a_finished_run_and_wider_layers_compute_the_same() {
     let mut missing = tune;
     missing.init_from = Some(part_dir.path().join("nowhere"));
     assert!(refused(missing).contains("init_from"));
+}
+
+#[test]
+fn late_noise_annealing_a_linear_mean_head_and_selection_on_the_larger_set() {
+    use sead_planner::evaluation::TRAINING_EVAL_SEED;
+    use sead_planner::policy::network::MeanHead;
+    use sead_planner::train::run::eval_score;
+    let mut cfg = easy(Algorithm::Ppo, 0);
+    cfg.total_steps = 4 * cfg.batch_size() as u64;
+    cfg.randomisation = TrainRandomisation::Wide;
+    cfg.init_speed = 1.0;
+    cfg.log_std_final = Some(-3.0);
+    cfg.log_std_anneal = 0.5;
+    cfg.keep_best = true;
+    cfg.eval_every = 1;
+    cfg.eval_episodes = 5;
+    cfg.select_episodes = 20;
+    cfg.select_top = 2;
+    // The ceiling: log_std_max until half-way, then linearly to log_std_final.
+    assert_eq!(cfg.log_std_ceiling(1.0), cfg.log_std_max);
+    assert_eq!(cfg.log_std_ceiling(0.5), cfg.log_std_max);
+    assert!((cfg.log_std_ceiling(0.25) - (-3.0 + 3.5 * 0.5)).abs() < 1e-6);
+    assert_eq!(cfg.log_std_ceiling(0.0), -3.0);
+
+    // `init_speed = 1` means full speed with the linear head, tanh(1) with tanh.
+    let sc = base_scenario(&cfg).unwrap();
+    let obs = sead_planner::sim::Env::new(sc).unwrap().reset(Some(3)).0;
+    let speed = |head: MeanHead| {
+        let mut c = cfg.clone();
+        c.mean_head = head;
+        TrainerState::new(c).unwrap().net.forward_one(&obs).0[1]
+    };
+    // (The head's small initial weights move either by a little.)
+    assert!((speed(MeanHead::Linear) - 1.0).abs() < 0.05);
+    assert!((speed(MeanHead::Tanh) - 1f32.tanh()).abs() < 0.05);
+
+    cfg.mean_head = MeanHead::Linear;
+    let dir = tempfile::tempdir().unwrap();
+    let st = train(TrainerState::new(cfg.clone()).unwrap(), dir.path(), false).unwrap();
+    // The last update ran at frac = 1/4: log σ is at most the ceiling there.
+    let ceiling = cfg.log_std_ceiling(0.25);
+    assert!(
+        st.net.log_std.iter().all(|&l| l <= ceiling),
+        "{:?}",
+        st.net.log_std
+    );
+    // The two best of the four evaluations were scored again on 20 + 20 starts, and the
+    // exported network is the better of them there, with that score.
+    assert!(st.selected);
+    assert_eq!(st.candidates.len(), 2);
+    assert!(st.candidates[0].score >= st.candidates[1].score);
+    let best = st.best.as_ref().unwrap();
+    let rescored: Vec<_> = st
+        .candidates
+        .iter()
+        .map(|c| eval_score(&evaluate_net(&cfg, &c.net, 20, TRAINING_EVAL_SEED).unwrap()))
+        .collect();
+    let i = st
+        .candidates
+        .iter()
+        .position(|c| c.net == best.net)
+        .unwrap();
+    assert_eq!(best.score, rescored[i]);
+    assert!(rescored.iter().all(|s| *s <= best.score));
+    assert_eq!(st.final_net(), best.net);
+    // The exported network keeps its head: the deterministic actions stay in [-1, 1].
+    assert_eq!(st.final_net().mean_head, MeanHead::Linear);
+
+    let mut bad = cfg.clone();
+    bad.keep_best = false;
+    let err = TrainerState::new(bad).err().unwrap().to_string();
+    assert!(err.contains("select_episodes needs keep_best"), "{err}");
+    let mut bad = cfg;
+    bad.log_std_final = Some(1.0);
+    let err = TrainerState::new(bad).err().unwrap().to_string();
+    assert!(err.contains("log_std_final must lie in"), "{err}");
 }
 
 #[test]
