@@ -116,6 +116,31 @@ impl Breakdown {
 pub const CSV_HEADER: &str = "global_step,round,losses/policy_loss,losses/value_loss,losses/entropy,losses/approx_kl,losses/clipfrac,charts/episodic_return,charts/success_rate,charts/eval_success_local,charts/eval_success_wide,charts/learning_rate,exit/searched,exit/solved,exit/buffer,exit/imitation_loss,improve/failed,improve/slow,improve/still_failed,improve/labelled_states,improve/fixed,improve/buffer,improve/replayed,improve/imitation_loss,eval/local_shot_down,eval/local_left_map,eval/local_truncated,eval/local_failed_by_uav,eval/local_hold_starts,eval/local_hold_success,eval/local_mean_steps,eval/wide_shot_down,eval/wide_left_map,eval/wide_truncated,eval/wide_failed_by_uav,eval/wide_hold_starts,eval/wide_hold_success,eval/wide_mean_steps,charts/SPS,wall_time_s";
 
 impl Metrics {
+    /// The progress line `train` prints for this round of the run `who`
+    /// (algorithm, scenario, seed) of `rounds` rounds.
+    pub fn progress_line(&self, who: &str, rounds: usize) -> String {
+        let pct = |x: Option<f64>| {
+            x.map(|v| format!("{:.1}%", 100.0 * v))
+                .unwrap_or_else(|| "-".into())
+        };
+        format!(
+            "[{who}] round {}/{rounds} step {} | {:.0} steps/s | return {} | train success {} | eval local {} wide {} | kl {:.4}{}",
+            self.round,
+            self.global_step,
+            self.sps,
+            self.episodic_return
+                .map(|r| format!("{r:.3}"))
+                .unwrap_or_else(|| "-".into()),
+            pct(self.success_rate),
+            pct(self.eval_success_local),
+            pct(self.eval_success_wide),
+            self.approx_kl,
+            self.exit_buffer
+                .map(|b| format!(" | exit buffer {b}"))
+                .unwrap_or_default()
+        )
+    }
+
     pub fn csv(&self) -> String {
         let o = |x: Option<f64>| x.map(|v| format!("{v:.6}")).unwrap_or_default();
         let u = |x: Option<usize>| x.map(|v| v.to_string()).unwrap_or_default();

@@ -5,7 +5,9 @@
 //! Files import down this list, never up (`scripts/module-cycles.py` checks it): the
 //! training loop ([`run`]) calls the algorithms, which take a [`learner::Learner`] and
 //! never the loop's state.
+//! * [`exit_config`] — the settings of search-guided training.
 //! * [`config`] — the documented run configuration (paper Table 5 defaults), TOML.
+//! * [`envs`] — a run's environments and its evaluation on the trainer's sets.
 //! * [`grad`] — batched forward, backward and forward-mode passes of the network.
 //! * [`stats`] — running statistics (eqs. 17, 19).
 //! * [`optim`] — Adam, clipping, the supervised step.
@@ -30,7 +32,9 @@ pub mod best;
 pub mod collect;
 pub mod config;
 pub mod curves;
+pub mod envs;
 pub mod exit;
+pub mod exit_config;
 pub mod grad;
 pub mod improve;
 pub mod init;

@@ -14,7 +14,9 @@ use serde::{Deserialize, Serialize};
 pub use super::best::{eval_score, keep_candidate, select, BestNet};
 use super::collect::{collect, gae};
 use super::config::base_scenario;
-use super::config::{Algorithm, TrainConfig, TrainRandomisation};
+use super::config::{Algorithm, TrainConfig};
+use super::envs::env_scenarios;
+pub use super::envs::evaluate_net;
 use super::exit::ExitState;
 use super::improve::{improve_round, ImproveState};
 use super::init::Source;
@@ -23,10 +25,10 @@ use super::loss::LossStats;
 use super::metrics_csv::{Breakdown, Metrics};
 use super::optim::{clamp_log_std, ema_step, Adam};
 use super::stats::RunningStats;
-use crate::evaluation::{eval_sets, evaluate, EvalReport, TRAINING_EVAL_SEED};
+use crate::evaluation::TRAINING_EVAL_SEED;
 use crate::policy::network::{ActorCritic, NetShape};
 use crate::rng::Rng;
-use crate::sim::{Outcome, Randomisation, Scenario, VecEnv};
+use crate::sim::{Outcome, VecEnv};
 
 /// Everything a run needs to continue: saved whole in checkpoints.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -75,29 +77,6 @@ pub struct TrainerState {
     /// The moving average of the weights that is exported (with `ema > 0`).
     #[serde(default)]
     pub ema: Option<ActorCritic>,
-}
-
-fn env_scenarios(cfg: &TrainConfig, base: &Scenario) -> Vec<Scenario> {
-    let local = Randomisation::Local {
-        radius_km: cfg.local_radius_km,
-    };
-    (0..cfg.num_envs)
-        .map(|i| {
-            let mut sc = base.clone();
-            sc.randomisation = if !cfg.tricks.domain_randomisation {
-                Randomisation::None
-            } else {
-                match cfg.randomisation {
-                    TrainRandomisation::None => Randomisation::None,
-                    TrainRandomisation::Local => local,
-                    TrainRandomisation::Wide => Randomisation::Wide,
-                    TrainRandomisation::Mixed if i % 2 == 0 => local,
-                    TrainRandomisation::Mixed => Randomisation::Wide,
-                }
-            };
-            sc
-        })
-        .collect()
 }
 
 /// The network and statistics a fine-tuning run starts from: the finished run in
@@ -344,18 +323,6 @@ impl TrainerState {
     }
 }
 
-/// Evaluates a network deterministically on `n` local + `n` wide situations from `seed`.
-pub fn evaluate_net(
-    cfg: &TrainConfig,
-    net: &ActorCritic,
-    n: usize,
-    seed: u64,
-) -> Result<EvalReport> {
-    let sc = base_scenario(cfg)?;
-    let sets = eval_sets(&sc, n, seed);
-    Ok(evaluate(&sc, net, &sets, cfg.algorithm.as_str(), seed)?)
-}
-
 /// Where a run keeps its files.
 pub struct RunDir(pub PathBuf);
 
@@ -483,28 +450,13 @@ pub fn train_until(
         writeln!(csv, "{}", m.csv())?;
         if progress && (last_print.elapsed().as_secs_f64() > 5.0 || state.finished() || eval_now) {
             last_print = Instant::now();
-            let pct = |x: Option<f64>| {
-                x.map(|v| format!("{:.1}%", 100.0 * v))
-                    .unwrap_or_else(|| "-".into())
-            };
-            eprintln!(
-                "[{} {} seed {}] round {}/{} step {} | {:.0} steps/s | return {} | train success {} | eval local {} wide {} | kl {:.4}{}",
+            let who = format!(
+                "{} {} seed {}",
                 cfg.algorithm.as_str(),
                 cfg.scenario,
-                cfg.seed,
-                state.round,
-                rounds,
-                state.global_step,
-                m.sps,
-                m.episodic_return.map(|r| format!("{r:.3}")).unwrap_or_else(|| "-".into()),
-                pct(m.success_rate),
-                pct(m.eval_success_local),
-                pct(m.eval_success_wide),
-                m.approx_kl,
-                m.exit_buffer
-                    .map(|b| format!(" | exit buffer {b}"))
-                    .unwrap_or_default()
+                cfg.seed
             );
+            eprintln!("{}", m.progress_line(&who, rounds));
         }
         if cfg.checkpoint_every > 0 && state.round.is_multiple_of(cfg.checkpoint_every) {
             save_checkpoint(&state, &run.checkpoint())?;
