@@ -51,6 +51,21 @@ pub struct Replay {
     acc: f64,
     /// The next start to replay.
     next: usize,
+    /// Mid-episode states resumed at another share of the resets (before the starts
+    /// get theirs), in turn: points on successful plans where the policy went wrong,
+    /// so an episode practises from there on (Salimans & Chen 2018's starts along a
+    /// demonstration). Empty by default.
+    #[serde(default)]
+    pub states: Vec<State>,
+    /// Share of resets resumed from `states`.
+    #[serde(default)]
+    pub state_share: f64,
+    /// As `acc`, for `states`.
+    #[serde(default)]
+    state_acc: f64,
+    /// The next state to resume.
+    #[serde(default)]
+    state_next: usize,
 }
 
 /// Whether no sequence of actions can still win from `state`: some live SAM is ready
@@ -83,6 +98,17 @@ impl Replay {
     /// Starts `env`'s next episode: a replayed start when the share is due, else a
     /// fresh draw. Returns its first observation.
     fn reset(&mut self, env: &mut Env) -> Vec<f32> {
+        if !self.states.is_empty() && self.state_share > 0.0 {
+            self.state_acc += self.state_share;
+            if self.state_acc >= 1.0 {
+                self.state_acc -= 1.0;
+                let k = self.state_next % self.states.len();
+                self.state_next = k + 1;
+                if let Ok(obs) = env.resume(self.states[k].clone()) {
+                    return obs;
+                }
+            }
+        }
         if !self.starts.is_empty() && self.share > 0.0 {
             self.acc += self.share;
             if self.acc >= 1.0 {
@@ -205,13 +231,17 @@ impl VecEnv {
 
     /// Replays `starts` at a `share` of the resets from now on (the turn restarts).
     pub fn set_replay(&mut self, starts: Vec<Situation>, share: f64) {
-        let acc = self.replay.acc;
-        self.replay = Replay {
-            starts,
-            share,
-            acc,
-            next: 0,
-        };
+        self.replay.starts = starts;
+        self.replay.share = share;
+        self.replay.next = 0;
+    }
+
+    /// Resumes `states` (mid-episode) at a `share` of the resets from now on (the turn
+    /// restarts); they take their share before the replayed starts.
+    pub fn set_resume_states(&mut self, states: Vec<State>, share: f64) {
+        self.replay.states = states;
+        self.replay.state_share = share;
+        self.replay.state_next = 0;
     }
 
     /// Number of environments.

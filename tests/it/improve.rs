@@ -35,6 +35,7 @@ fn improve_config() -> TrainConfig {
     c.improve.holds = vec![1, 4];
     c.improve.max_slow = 2;
     c.improve.horizon_factor = 3.0;
+    c.improve.resume_states = 16;
     c.ema = 0.9;
     c
 }
@@ -75,6 +76,10 @@ fn policy_improvement_labels_the_policys_failures_replays_them_and_is_determinis
     // The failures are kept for replay, and each is one the exported policy failed.
     let replayed = &a.venv.replay().starts;
     assert!(!replayed.is_empty() && replayed.len() <= cfg.improve.replay);
+    // The states where a failure was fixed are resumed at a share of the resets.
+    assert!(!ex.resume.is_empty() && ex.resume.len() as u64 <= ex.fixed.min(16));
+    assert_eq!(a.venv.replay().states, ex.resume);
+    assert_eq!(a.venv.replay().state_share, cfg.improve.resume_share);
     // The imitation term ran inside PPO's minibatches, and the CSV says so.
     let metrics = std::fs::read_to_string(d1.path().join("metrics.csv")).unwrap();
     let header: Vec<&str> = metrics.lines().next().unwrap().split(',').collect();
@@ -111,9 +116,12 @@ fn policy_improvement_labels_the_policys_failures_replays_them_and_is_determinis
     let mut bad = cfg;
     bad.improve.holds = vec![0];
     bad.improve.replay_share = 1.5;
+    bad.improve.resume_share = 0.5;
     let err = TrainerState::new(bad).unwrap_err().to_string();
     assert!(
-        err.contains("improve.holds") && err.contains("improve.replay_share"),
+        err.contains("improve.holds")
+            && err.contains("improve.replay_share")
+            && err.contains("improve.resume_share"),
         "{err}"
     );
 }
@@ -222,6 +230,48 @@ fn a_share_of_resets_starts_from_the_replayed_failures_in_turn() {
     assert!(
         replayed.iter().enumerate().all(|(k, &i)| i == k % 2),
         "in turn: {replayed:?}"
+    );
+}
+
+#[test]
+fn a_share_of_resets_resumes_mid_episode_states_in_turn() {
+    let mut sc = Scenario::by_name("fighter-jammer").unwrap();
+    sc.randomisation = Randomisation::Wide;
+    // Two states along the tactic's nominal mission, 5 and 12 steps in.
+    let mut env = Env::new(sc.clone()).unwrap();
+    env.reset_to(&Situation::nominal(&sc)).unwrap();
+    let mut states = Vec::new();
+    for step in 1..=12 {
+        env.step(&scripted_action(&sc, env.state())).unwrap();
+        if step == 5 || step == 12 {
+            states.push(env.state().clone());
+        }
+    }
+    let mut venv = VecEnv::new(&sc, 2).unwrap();
+    venv.reset(3);
+    venv.set_resume_states(states.clone(), 0.5);
+    let (mut resets, mut resumed) = (0, Vec::new());
+    while resets < 20 {
+        let actions: Vec<f32> = venv
+            .envs()
+            .iter()
+            .flat_map(|e| scripted_action(e.scenario(), e.state()))
+            .collect();
+        let r = venv.step(&actions).unwrap();
+        for e in &r.ended {
+            resets += 1;
+            let env = &venv.envs()[e.env];
+            if let Some(k) = states.iter().position(|s| s == env.state()) {
+                // A resumed episode counts its steps from the state it resumed.
+                assert_eq!(env.episode_step(), 0);
+                resumed.push(k);
+            }
+        }
+    }
+    assert_eq!(resumed.len(), resets / 2, "every second reset resumes");
+    assert!(
+        resumed.iter().enumerate().all(|(k, &i)| i == k % 2),
+        "in turn: {resumed:?}"
     );
 }
 

@@ -33,6 +33,10 @@ pub struct ImproveState {
     pub labelled_states: u64,
     /// Of those, failures turned into successes.
     pub fixed: u64,
+    /// The states where a failure was turned into a success, newest first, at most
+    /// `resume_states` (resumed at a share of the training episodes).
+    #[serde(default)]
+    pub resume: Vec<crate::sim::State>,
 }
 
 impl ImproveState {
@@ -47,6 +51,7 @@ impl ImproveState {
             improved: 0,
             labelled_states: 0,
             fixed: 0,
+            resume: Vec::new(),
         }
     }
 

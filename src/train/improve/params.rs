@@ -62,6 +62,13 @@ pub struct ImproveConfig {
     /// Share of training episodes started from the replayed failures (Jiang et al.
     /// 2021's prioritised level replay, with failure as the priority).
     pub replay_share: f64,
+    /// Mid-episode states kept for resumed starts (0 = off): the states of the
+    /// policy's own failed rollouts at which a candidate turned the failure into a
+    /// success, newest first. Each is a point on a successful plan where the policy
+    /// went wrong; a share of the training episodes starts there.
+    pub resume_states: usize,
+    /// Share of training episodes resumed from those states.
+    pub resume_share: f64,
 }
 
 impl Default for ImproveConfig {
@@ -85,6 +92,8 @@ impl Default for ImproveConfig {
             batch: 0,
             replay: 256,
             replay_share: 0.25,
+            resume_states: 0,
+            resume_share: 0.1,
         }
     }
 }
@@ -107,6 +116,10 @@ impl ImproveConfig {
         }
         if !(0.0..=1.0).contains(&self.replay_share) {
             p.push("improve.replay_share must lie in [0, 1]");
+        }
+        if !(0.0..=1.0).contains(&self.resume_share) || self.replay_share + self.resume_share > 1.0
+        {
+            p.push("improve.resume_share must lie in [0, 1], and with replay_share at most 1");
         }
         if self.horizon_factor.is_nan() || self.horizon_factor < 0.0 {
             p.push("improve.horizon_factor must be at least 0");

@@ -12,7 +12,7 @@ use crate::policy::network::ActorCritic;
 use crate::sim::action::add_offset;
 use crate::sim::bound::remaining_steps;
 use crate::sim::randomise::sample_situation;
-use crate::sim::{Env, Mission, Outcome, Situation, VecEnv};
+use crate::sim::{Env, Mission, Outcome, Situation, State, VecEnv};
 use crate::train::exit::label;
 
 /// What one round did.
@@ -127,9 +127,16 @@ pub fn improve_round(
     let n_slow = cfg.max_improved - fails.len() + cfg.max_slow;
     let targets = fails.into_iter().chain(slow.into_iter().take(n_slow));
     let cands = candidates(cfg, net.act_dim);
+    let mut fixed_at = Vec::new();
     for t in targets {
         out.improved += 1;
-        improve_rollout(cfg, net, &cands, &t, ex, &mut out)?;
+        improve_rollout(cfg, net, &cands, &t, ex, &mut out, &mut fixed_at)?;
+    }
+    if cfg.resume_states > 0 {
+        fixed_at.append(&mut ex.resume);
+        fixed_at.truncate(cfg.resume_states);
+        ex.resume = fixed_at;
+        venv.set_resume_states(ex.resume.clone(), cfg.resume_share);
     }
     ex.trim(cfg.buffer);
     ex.rounds += 1;
@@ -151,7 +158,8 @@ fn tried_states(cfg: &ImproveConfig, len: usize) -> Vec<usize> {
     ts
 }
 
-/// Tries the candidates at the tried states of `t`'s rollout; labels the winners.
+/// Tries the candidates at the tried states of `t`'s rollout; labels the winners, and
+/// records in `fixed_at` the states where a candidate turned its failure into a success.
 fn improve_rollout(
     cfg: &ImproveConfig,
     net: &ActorCritic,
@@ -159,6 +167,7 @@ fn improve_rollout(
     t: &Target,
     ex: &mut ImproveState,
     out: &mut ImproveRound,
+    fixed_at: &mut Vec<State>,
 ) -> anyhow::Result<()> {
     let base_success = t.plan.outcome == Outcome::Success;
     let total = t.plan.actions.len();
@@ -215,6 +224,7 @@ fn improve_rollout(
             (d as f32 / 10.0).min(1.0)
         } else {
             out.fixed += 1;
+            fixed_at.push(env.state().clone());
             1.0
         };
         out.labelled_states += 1;
