@@ -1,13 +1,15 @@
 //! Issue 25's learner parts: policy improvement at the policy's own states, failed
 //! starts replayed at resets, potential-based shaping, the moving average of weights.
 
+use sead_planner::planner::{run_lockstep, Cancel, Horizon};
 use sead_planner::sim::reward::{potential, STEP_COST};
 use sead_planner::sim::tactic::scripted_action;
 use sead_planner::sim::vec_env::TrainingRules;
 use sead_planner::sim::{
-    ActionFrame, Env, ObsLayout, Outcome, Randomisation, Scenario, Situation, VecEnv,
+    ActionFrame, Env, ObsLayout, Outcome, Randomisation, Scenario, Situation, State, VecEnv,
 };
 use sead_planner::train::config::TrainRandomisation;
+use sead_planner::train::improve::{improve_round, BackwardPlan, ImproveState};
 use sead_planner::train::run::train;
 use sead_planner::train::{Algorithm, TrainConfig, TrainerState};
 
@@ -36,6 +38,7 @@ fn improve_config() -> TrainConfig {
     c.improve.max_slow = 2;
     c.improve.horizon_factor = 3.0;
     c.improve.resume_states = 16;
+    c.improve.backward_step = 4;
     c.ema = 0.9;
     c
 }
@@ -273,6 +276,102 @@ fn a_share_of_resets_resumes_mid_episode_states_in_turn() {
         resumed.iter().enumerate().all(|(k, &i)| i == k % 2),
         "in turn: {resumed:?}"
     );
+}
+
+/// The backward curriculum (`improve.backward_step`): where the deterministic policy now
+/// wins from a plan's resumed state, the state moves one point back towards the
+/// episode's start; a plan won from its first point is done and dropped.
+#[test]
+fn the_backward_curriculum_moves_a_won_start_back_and_drops_a_plan_won_from_its_start() {
+    let mut cfg = improve_config();
+    cfg.improve.starts = 0;
+    cfg.improve.backward_step = 4;
+    assert!(cfg.validate().is_ok());
+    let mut st = TrainerState::new(cfg.clone()).unwrap();
+    let sc = st.venv.envs()[0].scenario().clone();
+    // The tactic's nominal mission, every state kept.
+    let mut env = Env::new(sc.clone()).unwrap();
+    env.reset_to(&Situation::nominal(&sc)).unwrap();
+    let mut trail = vec![env.state().clone()];
+    loop {
+        let r = env.step(&scripted_action(&sc, env.state())).unwrap();
+        if r.terminated || r.truncated {
+            assert_eq!(r.info.outcome, Some(Outcome::Success));
+            break;
+        }
+        trail.push(env.state().clone());
+    }
+    // The latest state the (untrained) policy wins from, and one it fails from.
+    let wins = |state: &State| {
+        let mut e = st.venv.envs()[0].clone();
+        let obs = e.resume(state.clone()).unwrap();
+        let runs = run_lockstep(
+            vec![(e, obs)],
+            &st.net,
+            &mut |_, _, _| {},
+            Horizon::Episode,
+            &Cancel::new(),
+        )
+        .unwrap();
+        runs[0].succeeded()
+    };
+    let won = trail
+        .iter()
+        .rev()
+        .find(|s| wins(s))
+        .expect("the policy wins from the state before the strike")
+        .clone();
+    let lost = trail
+        .iter()
+        .find(|s| !wins(s))
+        .expect("an untrained policy fails somewhere")
+        .clone();
+    let mut ex = ImproveState::new(7);
+    ex.backward = vec![
+        BackwardPlan {
+            points: vec![won.clone(), lost.clone()],
+            at: 0,
+        },
+        BackwardPlan {
+            points: vec![won.clone()],
+            at: 0,
+        },
+        BackwardPlan {
+            points: vec![lost.clone(), won.clone()],
+            at: 0,
+        },
+    ];
+    let r = improve_round(&cfg.improve, &st.net, &mut ex, &mut st.venv).unwrap();
+    assert_eq!((r.retreated, r.mastered), (1, 1), "{r:?}");
+    assert_eq!(ex.mastered, 1);
+    assert_eq!(
+        ex.backward.len(),
+        2,
+        "the plan won from its start is dropped"
+    );
+    assert_eq!((ex.backward[0].at, ex.backward[1].at), (1, 0));
+    assert_eq!(ex.resume, vec![lost.clone(), lost]);
+    assert_eq!(
+        st.venv.replay().states,
+        ex.resume,
+        "the resets resume the current points"
+    );
+    // Without the curriculum, the points stay where they are.
+    let mut still = cfg.improve.clone();
+    still.backward_step = 0;
+    let mut ex0 = ImproveState::new(7);
+    ex0.backward = vec![BackwardPlan {
+        points: vec![won.clone()],
+        at: 0,
+    }];
+    let r = improve_round(&still, &st.net, &mut ex0, &mut st.venv).unwrap();
+    assert_eq!((r.retreated, r.mastered), (0, 0));
+    assert_eq!(ex0.resume, vec![won]);
+    // And the curriculum needs resumed starts to move.
+    let mut bad = cfg.clone();
+    bad.improve.resume_states = 0;
+    let err = bad.validate().unwrap_err();
+    assert!(err.contains("improve.backward_step"), "{err}");
 }
 
 #[test]

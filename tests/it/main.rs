@@ -16,3 +16,4 @@ mod render;
 mod search;
 mod sim;
 mod train;
+mod unchanged;

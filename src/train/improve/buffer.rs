@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::params::ImproveConfig;
 use crate::policy::network::ActorCritic;
 use crate::rng::Rng;
-use crate::sim::ActionFrame;
+use crate::sim::{ActionFrame, State};
 use crate::train::bc::imitation_loss;
 use crate::train::grad::{backward, forward};
 use crate::train::loss::AuxLoss;
@@ -33,10 +33,37 @@ pub struct ImproveState {
     pub labelled_states: u64,
     /// Of those, failures turned into successes.
     pub fixed: u64,
-    /// The states where a failure was turned into a success, newest first, at most
-    /// `resume_states` (resumed at a share of the training episodes).
+    /// The states resumed at a share of the training episodes, one per plan of
+    /// `backward`, in its order: each plan's current point.
     #[serde(default)]
-    pub resume: Vec<crate::sim::State>,
+    pub resume: Vec<State>,
+    /// The rollouts where a failure was turned into a success, newest first, at most
+    /// `resume_states`, each with the point its resumed starts are at now.
+    #[serde(default)]
+    pub backward: Vec<BackwardPlan>,
+    /// Plans the backward curriculum finished (won from their episode's start), over
+    /// the run.
+    #[serde(default)]
+    pub mastered: u64,
+}
+
+/// One failed rollout of the policy that a candidate fixed, as the backward curriculum
+/// walks it: the state where it was fixed, then states further back towards the
+/// episode's start.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BackwardPlan {
+    /// The rollout's states, from the one where the failure was fixed back to its
+    /// first, `backward_step` steps apart (only the first with the curriculum off).
+    pub points: Vec<State>,
+    /// The point resumed now (an index into `points`).
+    pub at: usize,
+}
+
+impl BackwardPlan {
+    /// The state resumed now.
+    pub fn current(&self) -> &State {
+        &self.points[self.at]
+    }
 }
 
 impl ImproveState {
@@ -52,6 +79,8 @@ impl ImproveState {
             labelled_states: 0,
             fixed: 0,
             resume: Vec::new(),
+            backward: Vec::new(),
+            mastered: 0,
         }
     }
 

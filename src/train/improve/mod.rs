@@ -17,6 +17,6 @@ pub mod buffer;
 pub mod params;
 pub mod round;
 
-pub use buffer::{Imitation, ImproveState};
+pub use buffer::{BackwardPlan, Imitation, ImproveState};
 pub use params::ImproveConfig;
 pub use round::{improve_round, ImproveRound};

@@ -69,6 +69,14 @@ pub struct ImproveConfig {
     pub resume_states: usize,
     /// Share of training episodes resumed from those states.
     pub resume_share: f64,
+    /// A backward curriculum along those plans (0 = off: a resumed state stays where
+    /// the failure was fixed). With `k > 0` each plan keeps its rollout's states every
+    /// `k` steps back to the episode's start; every round the deterministic policy
+    /// flies from each plan's current state, and where it now wins, that plan's
+    /// resumed state moves `k` steps back, towards the start (Salimans & Chen 2018's
+    /// starts moved back along a demonstration, the demonstration being the search's
+    /// fix). A plan won from its first state is done and dropped, making room.
+    pub backward_step: usize,
 }
 
 impl Default for ImproveConfig {
@@ -94,6 +102,7 @@ impl Default for ImproveConfig {
             replay_share: 0.25,
             resume_states: 0,
             resume_share: 0.1,
+            backward_step: 0,
         }
     }
 }
@@ -120,6 +129,9 @@ impl ImproveConfig {
         if !(0.0..=1.0).contains(&self.resume_share) || self.replay_share + self.resume_share > 1.0
         {
             p.push("improve.resume_share must lie in [0, 1], and with replay_share at most 1");
+        }
+        if self.backward_step > 0 && self.resume_states == 0 {
+            p.push("improve.backward_step moves resumed states: it needs improve.resume_states");
         }
         if self.horizon_factor.is_nan() || self.horizon_factor < 0.0 {
             p.push("improve.horizon_factor must be at least 0");

@@ -5,7 +5,7 @@
 //! simulator judging; label the best only where it beats the policy's own
 //! continuation, weighted by how much.
 
-use super::buffer::ImproveState;
+use super::buffer::{BackwardPlan, ImproveState};
 use super::params::ImproveConfig;
 use crate::planner::{plan_mission, run_lockstep, Cancel, Horizon, Plan, Summary};
 use crate::policy::network::ActorCritic;
@@ -30,6 +30,10 @@ pub struct ImproveRound {
     pub labelled_states: usize,
     /// Of those, where the policy failed and the candidate succeeded.
     pub fixed: usize,
+    /// Plans of the backward curriculum whose resumed state moved back this round.
+    pub retreated: usize,
+    /// Plans it finished this round (the policy won from the episode's start).
+    pub mastered: usize,
 }
 
 /// A rollout of the policy worth improving.
@@ -127,15 +131,32 @@ pub fn improve_round(
     let n_slow = cfg.max_improved - fails.len() + cfg.max_slow;
     let targets = fails.into_iter().chain(slow.into_iter().take(n_slow));
     let cands = candidates(cfg, net.act_dim);
-    let mut fixed_at = Vec::new();
+    let mut fixed = Vec::new();
     for t in targets {
         out.improved += 1;
-        improve_rollout(cfg, net, &cands, &t, ex, &mut out, &mut fixed_at)?;
+        improve_rollout(cfg, net, &cands, &t, ex, &mut out, &mut fixed)?;
     }
     if cfg.resume_states > 0 {
-        fixed_at.append(&mut ex.resume);
-        fixed_at.truncate(cfg.resume_states);
-        ex.resume = fixed_at;
+        // A checkpoint from before the curriculum holds its resumed states alone.
+        if ex.backward.is_empty() && !ex.resume.is_empty() {
+            ex.backward = ex
+                .resume
+                .iter()
+                .map(|s| BackwardPlan {
+                    points: vec![s.clone()],
+                    at: 0,
+                })
+                .collect();
+        }
+        let mut older = std::mem::take(&mut ex.backward);
+        if cfg.backward_step > 0 {
+            older = retreat(net, &venv.envs()[0], older, &mut out)?;
+            ex.mastered += out.mastered as u64;
+        }
+        fixed.append(&mut older);
+        fixed.truncate(cfg.resume_states);
+        ex.backward = fixed;
+        ex.resume = ex.backward.iter().map(|p| p.current().clone()).collect();
         venv.set_resume_states(ex.resume.clone(), cfg.resume_share);
     }
     ex.trim(cfg.buffer);
@@ -158,8 +179,64 @@ fn tried_states(cfg: &ImproveConfig, len: usize) -> Vec<usize> {
     ts
 }
 
+/// The backward curriculum's step: the deterministic policy flies from every plan's
+/// current point (in lockstep, from `template`'s scenario); where it wins, the plan's
+/// point moves one back towards the episode's start, and a plan won from its first
+/// state is dropped.
+fn retreat(
+    net: &ActorCritic,
+    template: &Env,
+    plans: Vec<BackwardPlan>,
+    out: &mut ImproveRound,
+) -> anyhow::Result<Vec<BackwardPlan>> {
+    if plans.is_empty() {
+        return Ok(plans);
+    }
+    let mut starts = Vec::with_capacity(plans.len());
+    for p in &plans {
+        let mut env = template.clone();
+        let obs = env.resume(p.current().clone())?;
+        starts.push((env, obs));
+    }
+    let runs = run_lockstep(
+        starts,
+        net,
+        &mut |_, _, _| {},
+        Horizon::Episode,
+        &Cancel::new(),
+    )?;
+    let mut kept = Vec::with_capacity(plans.len());
+    for (mut p, r) in plans.into_iter().zip(runs) {
+        if r.succeeded() {
+            if p.at + 1 == p.points.len() {
+                out.mastered += 1;
+                continue;
+            }
+            p.at += 1;
+            out.retreated += 1;
+        }
+        kept.push(p);
+    }
+    Ok(kept)
+}
+
+/// The plan to record where a candidate fixed a failure at step `s` of a rollout whose
+/// states up to `s` are `trail`: the state at `s`, then every `step` steps back.
+fn backward_plan(trail: &[State], s: usize, step: usize) -> BackwardPlan {
+    let points = if step == 0 {
+        vec![trail[s].clone()]
+    } else {
+        (0..=s)
+            .rev()
+            .step_by(step)
+            .map(|i| trail[i].clone())
+            .collect()
+    };
+    BackwardPlan { points, at: 0 }
+}
+
 /// Tries the candidates at the tried states of `t`'s rollout; labels the winners, and
-/// records in `fixed_at` the states where a candidate turned its failure into a success.
+/// records in `fixed` the plans where a candidate turned its failure into a success.
 fn improve_rollout(
     cfg: &ImproveConfig,
     net: &ActorCritic,
@@ -167,17 +244,26 @@ fn improve_rollout(
     t: &Target,
     ex: &mut ImproveState,
     out: &mut ImproveRound,
-    fixed_at: &mut Vec<State>,
+    fixed: &mut Vec<BackwardPlan>,
 ) -> anyhow::Result<()> {
     let base_success = t.plan.outcome == Outcome::Success;
     let total = t.plan.actions.len();
     let max_steps = t.mission.scenario().max_steps;
     let (mut env, mut obs, _) = Env::start(&t.mission);
+    // The rollout's states so far, kept only when resumed starts need them.
+    let keep_trail = cfg.resume_states > 0 && !base_success;
+    let mut trail = Vec::new();
+    if keep_trail {
+        trail.push(env.state().clone());
+    }
     let mut at = 0;
     for s in tried_states(cfg, total) {
         while at < s {
             obs = env.step(&t.plan.actions[at])?.obs;
             at += 1;
+            if keep_trail {
+                trail.push(env.state().clone());
+            }
         }
         let base_left = (total - s) as u32;
         let limit = if base_success {
@@ -224,7 +310,9 @@ fn improve_rollout(
             (d as f32 / 10.0).min(1.0)
         } else {
             out.fixed += 1;
-            fixed_at.push(env.state().clone());
+            if keep_trail {
+                fixed.push(backward_plan(&trail, s, cfg.backward_step));
+            }
             1.0
         };
         out.labelled_states += 1;
