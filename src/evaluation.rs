@@ -96,6 +96,10 @@ pub struct SetReport {
     /// clearance; absent when 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub too_close: usize,
+    /// Failures by running out of weapons (only with fighters' `weapons` given; absent
+    /// when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub out_of_weapons: usize,
     /// Episodes truncated at the step cap.
     pub truncated: usize,
     /// Mean steps of the successful episodes.
@@ -302,6 +306,7 @@ pub fn evaluate_planner(
             success_rate: 0.0,
             shot_down: 0,
             too_close: 0,
+            out_of_weapons: 0,
             left_map: 0,
             truncated: 0,
             mean_steps_to_success: None,
@@ -346,8 +351,8 @@ pub fn evaluate_planner(
             let hold = hold_steps(start.scenario(), start.state()) > HOLD_START_STEPS;
             r.hold_starts += usize::from(hold);
             r.hold_solved += usize::from(hold && p.outcome.is_success());
-            if let Some(f) = p.outcome.failure() {
-                r.failed_by_uav[f.uav()] += 1;
+            if let Some(u) = p.outcome.failure().and_then(|f| f.uav()) {
+                r.failed_by_uav[u] += 1;
             }
             match &p.outcome {
                 Outcome::Success => {
@@ -360,6 +365,7 @@ pub fn evaluate_planner(
                     FailureReason::LeftMap => r.left_map += 1,
                     FailureReason::ShotDown => r.shot_down += 1,
                     FailureReason::TooClose => r.too_close += 1,
+                    FailureReason::OutOfWeapons => r.out_of_weapons += 1,
                 },
             }
         }

@@ -144,7 +144,12 @@ pub fn scenario_by_name(name: &str) -> Result<Scenario> {
     Scenario::by_name(name).with_context(|| {
         format!(
             "unknown scenario `{name}` (known: {})",
-            crate::sim::scenario::SCENARIO_NAMES.join(", ")
+            crate::sim::scenario::SCENARIO_NAMES
+                .iter()
+                .chain(&crate::sim::scenario::STRIKE_NAMES)
+                .copied()
+                .collect::<Vec<_>>()
+                .join(", ")
         )
     })
 }

@@ -9,10 +9,18 @@
 //!   range, and the fighter strikes from its attack range: max(d_f − attack,
 //!   d_decoy − SAM range), or d_f − attack once the SAM has fired.
 //!
+//! * the `strike` family (sead-model.md): for each live SAM s (range R, jammed J),
+//!   support can start at t_s = min(min over jammers max(0, d_js − jam range), min over
+//!   decoys max(0, d_ds − R)) (0 while it is jammed or reloading); a fighter f with
+//!   attack range a needs b_fs = d_fs − a when d_fs − R ≥ t_s (or R ≤ a), else
+//!   t_s + (R − a); the bound is the max over SAMs of the min over fighters of b_fs
+//!   (valid, not tight: it ignores that one fighter may have to strike several SAMs in
+//!   turn).
+//!
 //! Evaluation reports plans beside it; the search uses it (from a rollout's last state)
 //! to rank candidates that have not finished yet.
 
-use super::scenario::{Scenario, UavRole};
+use super::scenario::{Family, Scenario, UavRole};
 use super::state::State;
 
 /// Steps each UAV covers at most per step, km: the fastest unit's.
@@ -29,6 +37,9 @@ fn km_per_step(scenario: &Scenario) -> f64 {
 /// is destroyed; `f64::INFINITY` without a live fighter). Against the nearest live SAM
 /// of each fighter; exact for the built-in one-SAM scenarios.
 pub fn remaining_steps(scenario: &Scenario, state: &State) -> f64 {
+    if scenario.family == Family::Strike {
+        return strike_steps(scenario, state);
+    }
     let v = km_per_step(scenario);
     let mut best = f64::INFINITY;
     for (f, spec) in state.uavs.iter().zip(&scenario.uavs) {
@@ -71,6 +82,46 @@ pub fn remaining_steps(scenario: &Scenario, state: &State) -> f64 {
         return 0.0;
     }
     best
+}
+
+/// The `strike` family's bound (module docs), steps; `f64::INFINITY` when a live SAM
+/// has no fighter with a weapon that could ever strike it.
+fn strike_steps(scenario: &Scenario, state: &State) -> f64 {
+    let v = km_per_step(scenario);
+    let mut worst: f64 = 0.0;
+    for (s, sspec) in state
+        .sams
+        .iter()
+        .zip(&scenario.sams)
+        .filter(|(s, _)| s.alive)
+    {
+        let r = sspec.range_km;
+        let support = |role: UavRole, reach: &dyn Fn(f64) -> f64| {
+            state
+                .live_units(scenario, role)
+                .map(|(u, spec)| ((u.pos - s.pos).norm() - reach(spec.range_km)).max(0.0))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let t_s = if s.jammed || s.cooldown > 0 {
+            0.0
+        } else {
+            support(UavRole::Jammer, &|jam| jam).min(support(UavRole::Decoy, &|_| r))
+        };
+        let best = state
+            .live_units(scenario, UavRole::Fighter)
+            .filter(|(u, _)| u.weapons != Some(0))
+            .map(|(u, spec)| {
+                let (d, a) = ((u.pos - s.pos).norm(), spec.range_km);
+                if d - r >= t_s || r <= a {
+                    (d - a).max(0.0)
+                } else {
+                    t_s + (r - a)
+                }
+            })
+            .fold(f64::INFINITY, f64::min);
+        worst = worst.max(best);
+    }
+    worst / v
 }
 
 /// Steps a fighter waits, at the least, beyond flying straight to its attack range:

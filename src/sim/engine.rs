@@ -1,26 +1,33 @@
-//! The engine: state, the engagement rules of `sead-model.md` in their fixed order, and
-//! the Gymnasium-style `reset` / `step` contract.
+//! The engine: the environment, its state at t = 0, the engagement rules of
+//! `sead-model.md` ([`super::rules`]) applied in their fixed order, and the
+//! Gymnasium-style `reset` / `step` contract.
 //!
 //! One step, in this order: (1) every live UAV moves by its command (eq. 12; a UAV
-//! that leaves the map takes no further part); (2) jamming is recomputed; (3) each
-//! ready SAM destroys the nearest live UAV within its current range (ties: lowest
-//! index) and then stays busy for `reengage_steps`; (4) each live fighter destroys
-//! every live SAM within its attack range; (5) the outcome: failure if a
-//! non-expendable UAV was lost or any UAV left the map (failure wins over success in
-//! the same step), success if every SAM is destroyed, truncation at the step cap.
-//! With a clearance (a planning buffer, [`super::clearance`]), rule 3 ends with its
+//! that leaves the map takes no further part); (2) jamming is recomputed (a jammer
+//! covers every SAM within its jam range); (3) SAM fire, simultaneous: each ready SAM
+//! picks the nearest UAV within its current range among those alive when the phase
+//! began (ties: lowest index), every pick is destroyed and every SAM that fired stays
+//! busy for its re-engagement; (4) fighter fire, simultaneous: each live fighter with a
+//! weapon left destroys the nearest live SAM within its attack range; (5) the outcome:
+//! failure if a non-expendable UAV was lost or any UAV left the map (failure wins over
+//! success in the same step), success if every SAM is destroyed, failure
+//! `out_of_weapons` if the live fighters' weapons left are fewer than the live SAMs,
+//! truncation at the step cap. With one SAM and one fighter (the paper's scenarios)
+//! the simultaneous rules are the sequential ones. With a clearance (a planning buffer, [`super::clearance`]), rule 3 ends with its
 //! check: a fighter or jammer within it of a SAM ready during the step fails
 //! `too_close`.
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::action::{arc, command_for, Command};
-use super::clearance::{too_close, StepStart};
-use super::events::{Event, EventKind, Failure, Outcome};
+use super::action::Command;
+use super::clearance::StepStart;
+use super::events::{Event, Outcome};
 use super::randomise::sample_situation;
 use super::reward::{potential, step_reward};
-use super::scenario::{Scenario, UavRole};
+pub use super::rules::update_jamming_quietly;
+use super::rules::{self, update_jamming};
+use super::scenario::Scenario;
 use super::situation::{Mission, Situation};
 use super::state::{SamState, State, UavState};
 use crate::fields::FieldErrors;
@@ -260,11 +267,11 @@ impl Env {
         let mut events = Vec::new();
         // Only a clearance needs the step's start (no allocation per step without).
         let start = (sc.clearance_km > 0.0).then(|| StepStart::of(st));
-        move_uavs(sc, st, action, &mut events); // 1.
-        update_jamming(sc, st, &mut events); // 2.
-        let shot_down = sam_fire(sc, st, &mut events, start.as_ref()); // 3.
-        fighter_fire(sc, st, &mut events); // 4.
-        let outcome = outcome(sc, st, shot_down); // 5.
+        rules::move_uavs(sc, st, action, &mut events); // 1.
+        rules::update_jamming(sc, st, &mut events); // 2.
+        let shot_down = rules::sam_fire(sc, st, &mut events, start.as_ref()); // 3.
+        rules::fighter_fire(sc, st, &mut events); // 4.
+        let outcome = rules::outcome(sc, st, shot_down); // 5.
         let time_s = st.step as f64 * sc.dt_s;
         for e in &mut events {
             e.step = st.step;
@@ -287,149 +294,6 @@ impl Env {
                 outcome,
             },
         })
-    }
-}
-
-/// An event of the current step; `step` and `time_s` are filled in when it ends.
-fn event(kind: EventKind) -> Event {
-    Event {
-        step: 0,
-        time_s: 0.0,
-        kind,
-    }
-}
-
-/// Rule 1, kinematics (eq. 12): every live UAV flies its command, x' = v cos φ,
-/// y' = v sin φ over dt; one that leaves the map takes no further part. Under flight
-/// limits the step is a circular arc instead: the heading turns steadily from the old
-/// to the new one at the step's mean speed (see [`arc`](super::action::arc)).
-fn move_uavs(sc: &Scenario, st: &mut State, action: &[f32], events: &mut Vec<Event>) {
-    let l = sc.map_size_km;
-    for i in 0..st.uavs.len() {
-        if !st.uavs[i].alive {
-            continue;
-        }
-        // A relative frame's reference depends on this UAV's own position (not yet
-        // moved) and on the SAMs (which do not move), so the order of the moves is moot.
-        let cmd = command_for(sc, st, i, action[2 * i], action[2 * i + 1]);
-        let u = &mut st.uavs[i];
-        u.pos += match sc.flight {
-            None => cmd.direction() * (cmd.speed_mps * sc.dt_s / 1000.0),
-            Some(_) => arc(u.last_command, cmd, sc.dt_s),
-        };
-        u.last_command = cmd;
-        if u.pos.x < 0.0 || u.pos.x > l || u.pos.y < 0.0 || u.pos.y > l {
-            u.alive = false;
-            u.left_map = true;
-            events.push(event(EventKind::LeftMap { uav: i }));
-        }
-    }
-}
-
-/// Rule 2 without its events, for a state put together mid-mission.
-pub fn update_jamming_quietly(sc: &Scenario, st: &mut State) {
-    update_jamming(sc, st, &mut Vec::new());
-}
-
-/// Rule 2, jamming: a live SAM is jammed while a live jammer is within its jam range.
-fn update_jamming(sc: &Scenario, st: &mut State, events: &mut Vec<Event>) {
-    for (j, s) in st.sams.iter_mut().enumerate() {
-        if !s.alive {
-            continue;
-        }
-        let jammed = st.uavs.iter().zip(&sc.uavs).any(|(u, spec)| {
-            spec.role == UavRole::Jammer && u.alive && (u.pos - s.pos).norm() <= spec.range_km
-        });
-        if jammed != s.jammed {
-            events.push(event(if jammed {
-                EventKind::JammingOn { sam: j }
-            } else {
-                EventKind::JammingOff { sam: j }
-            }));
-        }
-        s.jammed = jammed;
-    }
-}
-
-/// Rule 3, SAM fire: each ready SAM destroys the nearest live UAV within its current
-/// range (ties: lowest index) and is then busy for `reengage_steps`; a busy SAM counts
-/// its reload down. Returns the first non-expendable UAV lost, else the first that broke
-/// the clearance.
-fn sam_fire(
-    sc: &Scenario,
-    st: &mut State,
-    events: &mut Vec<Event>,
-    start: Option<&StepStart>,
-) -> Option<Failure> {
-    let mut shot_down = None;
-    for (j, (s, spec)) in st.sams.iter_mut().zip(&sc.sams).enumerate() {
-        if !s.alive {
-            continue;
-        }
-        if s.cooldown > 0 {
-            s.cooldown -= 1;
-            if s.cooldown == 0 {
-                events.push(event(EventKind::SamReady { sam: j }));
-            }
-            continue;
-        }
-        let range = s.current_range(spec);
-        let mut best: Option<(usize, f64)> = None;
-        for (i, u) in st.uavs.iter().enumerate() {
-            if !u.alive {
-                continue;
-            }
-            let d = (u.pos - s.pos).norm();
-            // Strict `<` keeps the lowest index on ties.
-            if d <= range && best.is_none_or(|(_, bd)| d < bd) {
-                best = Some((i, d));
-            }
-        }
-        if let Some((i, _)) = best {
-            st.uavs[i].alive = false;
-            s.cooldown = sc.reengage_steps;
-            events.push(event(EventKind::SamEngaged { sam: j, uav: i }));
-            events.push(event(EventKind::UavDestroyed { uav: i, by_sam: j }));
-            if !sc.uavs[i].role.expendable() && shot_down.is_none() {
-                shot_down = Some(Failure::ShotDown { uav: i, by_sam: j });
-            }
-        }
-    }
-    shot_down.or_else(|| start.and_then(|start| too_close(sc, st, start)))
-}
-
-/// Rule 4, fighter fire: each live fighter destroys every live SAM within its attack
-/// range.
-fn fighter_fire(sc: &Scenario, st: &mut State, events: &mut Vec<Event>) {
-    for (i, (u, spec)) in st.uavs.iter().zip(&sc.uavs).enumerate() {
-        if !u.alive || spec.role != UavRole::Fighter {
-            continue;
-        }
-        for (j, s) in st.sams.iter_mut().enumerate() {
-            if s.alive && (u.pos - s.pos).norm() <= spec.range_km {
-                s.alive = false;
-                s.jammed = false;
-                events.push(event(EventKind::SamDestroyed { sam: j, by_uav: i }));
-            }
-        }
-    }
-}
-
-/// Rule 5, the outcome: leaving the map, then a lost fighter or jammer (failure beats
-/// success within one step), then every SAM destroyed, then the step cap.
-fn outcome(sc: &Scenario, st: &State, shot_down: Option<Failure>) -> Option<Outcome> {
-    if let Some(uav) = st.uavs.iter().position(|u| u.left_map) {
-        Some(Outcome::Failure {
-            failure: Failure::LeftMap { uav },
-        })
-    } else if let Some(failure) = shot_down {
-        Some(Outcome::Failure { failure })
-    } else if st.sams.iter().all(|s| !s.alive) {
-        Some(Outcome::Success)
-    } else if st.step >= sc.max_steps {
-        Some(Outcome::Truncated)
-    } else {
-        None
     }
 }
 
@@ -463,13 +327,15 @@ fn initial_state(sc: &Scenario, situation: &Situation) -> State {
         uavs: situation
             .uavs
             .iter()
-            .map(|p| {
+            .zip(&sc.uavs)
+            .map(|(p, spec)| {
                 let pos = Vector2::new(p[0], p[1]);
                 UavState {
                     pos,
                     alive: true,
                     left_map: false,
                     last_command: start(pos),
+                    weapons: spec.weapons,
                 }
             })
             .collect(),

@@ -37,6 +37,9 @@ pub enum Failure {
         /// answer's `by_sam` is one field).
         by_sam: usize,
     },
+    /// The live fighters' weapons left are fewer than the live SAMs (only with
+    /// `weapons` given; the `strike` family).
+    OutOfWeapons,
 }
 
 impl Failure {
@@ -46,15 +49,17 @@ impl Failure {
             Failure::ShotDown { .. } => FailureReason::ShotDown,
             Failure::LeftMap { .. } => FailureReason::LeftMap,
             Failure::TooClose { .. } => FailureReason::TooClose,
+            Failure::OutOfWeapons => FailureReason::OutOfWeapons,
         }
     }
 
-    /// The UAV lost.
-    pub fn uav(&self) -> usize {
+    /// The UAV lost (none when the weapons ran out).
+    pub fn uav(&self) -> Option<usize> {
         match *self {
             Failure::ShotDown { uav, .. }
             | Failure::LeftMap { uav }
-            | Failure::TooClose { uav, .. } => uav,
+            | Failure::TooClose { uav, .. } => Some(uav),
+            Failure::OutOfWeapons => None,
         }
     }
 
@@ -64,7 +69,7 @@ impl Failure {
         match *self {
             Failure::ShotDown { by_sam, .. } => Some(by_sam),
             Failure::TooClose { by_sam, .. } => Some(by_sam),
-            Failure::LeftMap { .. } => None,
+            Failure::LeftMap { .. } | Failure::OutOfWeapons => None,
         }
     }
 }
@@ -79,22 +84,26 @@ pub enum FailureReason {
     LeftMap,
     /// A fighter or jammer came within the clearance of a ready SAM's range.
     TooClose,
+    /// The fighters' weapons left are fewer than the live SAMs.
+    OutOfWeapons,
 }
 
 impl FailureReason {
     /// Every reason.
-    pub const ALL: [FailureReason; 3] = [
+    pub const ALL: [FailureReason; 4] = [
         FailureReason::ShotDown,
         FailureReason::LeftMap,
         FailureReason::TooClose,
+        FailureReason::OutOfWeapons,
     ];
 
-    /// The reason's name: `shot_down`, `left_map` or `too_close`.
+    /// The reason's name: `shot_down`, `left_map`, `too_close` or `out_of_weapons`.
     pub fn as_str(self) -> &'static str {
         match self {
             FailureReason::ShotDown => "shot_down",
             FailureReason::LeftMap => "left_map",
             FailureReason::TooClose => "too_close",
+            FailureReason::OutOfWeapons => "out_of_weapons",
         }
     }
 }

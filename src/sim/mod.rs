@@ -3,13 +3,15 @@
 //! value, an environment is a deterministic state machine over it.
 //!
 //! # Layout
-//! * [`scenario`] — scenarios as data, the two built-in ones.
+//! * [`scenario`] — scenarios as data, the built-in ones; [`flight`] — the fixed-wing
+//!   flight limits; [`package`] — a strike package's make-up and the family's limits.
 //! * [`bound`] — the physical lower bound on a mission's steps to success.
 //! * [`action`] — the single mapping from policy outputs to flight commands.
 //! * [`situation`] — where units start, its check, and [`Mission`] (the checked form).
 //! * [`events`] — outcomes, failure reasons and events, each with its one name.
 //! * [`state`] — the dynamic state of the UAVs and SAMs.
-//! * [`engine`] — the engagement rules, `reset` / `step`.
+//! * [`rules`] — the engagement rules, one function each; [`engine`] — the environment,
+//!   `reset` / `step`.
 //! * [`clearance`] — the planning buffer around ready SAMs' ranges (rule 3's last check).
 //! * [`observation`] — the `paper` and `markov` observation layouts.
 //! * [`reward`] — the `paper` and `shaped` rewards.
@@ -22,9 +24,12 @@ pub mod bound;
 pub mod clearance;
 pub mod engine;
 pub mod events;
+pub mod flight;
 pub mod observation;
+pub mod package;
 pub mod randomise;
 pub mod reward;
+pub mod rules;
 pub mod scenario;
 pub mod situation;
 pub mod state;
@@ -36,7 +41,7 @@ pub use engine::{Env, EnvError, Info, StepResult};
 pub use events::{Event, EventKind, Failure, FailureReason, Outcome, OutcomeStatus};
 pub use observation::ObsLayout;
 pub use reward::RewardKind;
-pub use scenario::{Randomisation, Scenario, UavRole};
+pub use scenario::{Family, Package, Randomisation, Scenario, UavRole};
 pub use situation::{Mission, Situation};
 pub use state::State;
 pub use vec_env::VecEnv;

@@ -6,7 +6,7 @@
 //!   decoy scenario (it omits who is alive and whether the SAM is reloading).
 //! * `markov` v1 — everything the next step depends on, mostly SAM-relative. Per UAV:
 //!   x/L, y/L, then per SAM (dx/L, dy/L, d/L), alive, range/L. Per SAM: x/L, y/L,
-//!   alive, jammed, cooldown/reengage_steps, current range/L, range/L, jammed range/L.
+//!   alive, jammed, cooldown/its re-engagement steps, current range/L, range/L, jammed range/L.
 //! * `ego` v1 — the same facts without a compass: nothing in it changes when the whole
 //!   situation is rotated about a SAM (up to the map's edges, which it sees), so that a
 //!   `wide` start looks like a `local` one. Per UAV, about its nearest live SAM: d/L,
@@ -270,8 +270,11 @@ fn sam_features(
     put: &mut impl FnMut(f64),
 ) {
     let l = scenario.map_size_km;
-    let re = scenario.reengage_steps.max(1) as f64;
     for (s, spec) in state.sams.iter().zip(&scenario.sams) {
+        let re = spec
+            .reengage_steps
+            .unwrap_or(scenario.reengage_steps)
+            .max(1) as f64;
         if with_position {
             put(s.pos.x / l);
             put(s.pos.y / l);

@@ -5,11 +5,15 @@
 //! UAV at least `start_margin_km` outside every SAM's unjammed range and at least
 //! `edge_margin_km` inside the map, and winnable in principle (every UAV's engagement
 //! ring around every SAM has a point on the map). Otherwise it is drawn again.
+//!
+//! The `strike` family's `wide` starts (sead-model.md) put the SAMs in the map's east
+//! half, at least 50 km apart, and the UAVs in its west third, each at least the
+//! family's 10 km start margin outside every SAM's unjammed range.
 
 use nalgebra::Vector2;
 
 use super::reward::engagement_ring;
-use super::scenario::{Randomisation, Scenario};
+use super::scenario::{Family, Randomisation, Scenario, STRIKE_SAM_SPACING_KM};
 use super::situation::Situation;
 use crate::rng::Rng;
 
@@ -35,6 +39,12 @@ pub fn sample_situation(
                     sams: nominal.sams.iter().map(|p| jitter(p, rng)).collect(),
                 }
             }
+            Randomisation::Wide if scenario.family == Family::Strike => {
+                match strike_start(scenario, rng) {
+                    Some(s) => s,
+                    None => continue,
+                }
+            }
             Randomisation::Wide => {
                 let anywhere = |rng: &mut Rng| [rng.range(e, l - e), rng.range(e, l - e)];
                 Situation {
@@ -48,6 +58,39 @@ pub fn sample_situation(
         }
     }
     nominal
+}
+
+/// One `strike` draw: the SAMs one by one in the east half, each redrawn (up to 1000
+/// times) until it keeps the spacing from those before it, then the UAVs in the west
+/// third, each redrawn until it keeps the start margin; `None` when a unit found no
+/// room (the caller draws again, and [`is_fair_start`] checks the whole).
+fn strike_start(scenario: &Scenario, rng: &mut Rng) -> Option<Situation> {
+    let l = scenario.map_size_km;
+    let e = scenario.edge_margin_km;
+    let mut sams: Vec<[f64; 2]> = Vec::with_capacity(scenario.sams.len());
+    for _ in &scenario.sams {
+        let spaced = |p: &[f64; 2], sams: &[[f64; 2]]| {
+            sams.iter()
+                .all(|q| (p[0] - q[0]).hypot(p[1] - q[1]) >= STRIKE_SAM_SPACING_KM)
+        };
+        let p = (0..1000)
+            .map(|_| [rng.range(l / 2.0, l - e), rng.range(e, l - e)])
+            .find(|p| spaced(p, &sams))?;
+        sams.push(p);
+    }
+    let clear = |p: &[f64; 2]| {
+        sams.iter().zip(&scenario.sams).all(|(q, spec)| {
+            (p[0] - q[0]).hypot(p[1] - q[1]) >= spec.range_km + scenario.start_margin_km
+        })
+    };
+    let mut uavs = Vec::with_capacity(scenario.uavs.len());
+    for _ in &scenario.uavs {
+        let p = (0..1000)
+            .map(|_| [rng.range(e, l / 3.0), rng.range(e, l - e)])
+            .find(|p| clear(p))?;
+        uavs.push(p);
+    }
+    Some(Situation { uavs, sams })
 }
 
 /// Whether a situation is a fair randomised start (see the module docs).

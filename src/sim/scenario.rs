@@ -7,7 +7,13 @@
 use serde::{Deserialize, Serialize};
 
 use super::action::ActionFrame;
+pub use super::flight::{FlightLimits, G_MPS2};
 use super::observation::ObsLayout;
+pub use super::package::{
+    Package, PackageLimits, STRIKE_ATTACK_KM, STRIKE_JAM_KM, STRIKE_LIMITS, STRIKE_MAP_KM,
+    STRIKE_MAX_STEPS, STRIKE_SAM_JAMMED_KM, STRIKE_SAM_KM, STRIKE_SAM_SPACING_KM,
+    STRIKE_START_MARGIN_KM,
+};
 use super::reward::RewardKind;
 
 /// What a UAV does. The engine's rules key off the role, never off a scenario name.
@@ -49,6 +55,10 @@ pub struct UavSpec {
     pub range_km: f64,
     /// Nominal start position (x east, y north) in km.
     pub nominal_start: [f64; 2],
+    /// Weapons a fighter carries (`None`: unlimited, the paper's rule): each SAM it
+    /// destroys costs one, and with none left it cannot fire.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weapons: Option<u32>,
 }
 
 /// One SAM site of a scenario.
@@ -60,6 +70,39 @@ pub struct SamSpec {
     pub jammed_range_km: f64,
     /// Nominal position in km.
     pub nominal_pos: [f64; 2],
+    /// Steps this SAM stays busy after firing (`None`: the scenario's
+    /// `reengage_steps`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reengage_steps: Option<u32>,
+}
+
+/// Which rules a scenario's random starts and lower bound follow. The engagement rules
+/// are one engine for every family.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Family {
+    /// The paper's scenarios: one fighter and one partner against one SAM (`wide`
+    /// starts anywhere on the map; the bound of the two scenarios).
+    #[default]
+    Paper,
+    /// Several UAVs against several SAMs (`sead-model.md`'s `strike` family: `wide`
+    /// starts put the SAMs in the map's east half and the UAVs in its west third; the
+    /// family's bound).
+    Strike,
+}
+
+impl Family {
+    /// Lower-case name used in APIs and metadata.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Family::Paper => "paper",
+            Family::Strike => "strike",
+        }
+    }
+
+    fn is_paper(&self) -> bool {
+        *self == Family::Paper
+    }
 }
 
 /// How initial situations are drawn on `reset` (paper eq. 14, Fig. 12).
@@ -75,107 +118,6 @@ pub enum Randomisation {
     },
     /// Every unit anywhere on the map, subject to the start rules.
     Wide,
-}
-
-/// Fixed-wing flight limits (issue 14): with them a UAV keeps a heading and a speed
-/// between decisions, turns no faster than a coordinated turn at its bank limit allows
-/// and changes speed no faster than its acceleration limit, and each step is flown as
-/// a circular arc. Without them (the paper's eq. 12) any heading and any speed can be
-/// commanded every step.
-///
-/// The built-in values ([`FlightLimits::jet_uav`]) are representative of a jet-powered
-/// combat UAV flying at the scenarios' 250 m/s; see the README's "Flight limits".
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FlightLimits {
-    /// Steepest bank of a coordinated turn, degrees: the turn rate at speed v is at most
-    /// ω = g·tan(bank)/v, so a slow UAV turns tighter than a fast one.
-    pub max_bank_deg: f64,
-    /// Slowest speed, m/s: the stall speed with a margin (a fixed-wing aircraft cannot
-    /// hover or stop). The fastest is each UAV's `max_speed_mps`.
-    pub min_speed_mps: f64,
-    /// Largest change of speed, m/s² (thrust and drag limits, either way).
-    pub max_accel_mps2: f64,
-    /// Speed of every UAV at the start of a mission planned from t = 0, m/s; it flies
-    /// toward its nearest SAM then (a mission under way gives each UAV's own heading
-    /// and speed instead).
-    pub start_speed_mps: f64,
-}
-
-/// Standard gravity, m/s² (the coordinated-turn relation).
-pub const G_MPS2: f64 = 9.806_65;
-
-impl FlightLimits {
-    /// The built-in limits: 60° of bank (a 2 g turn), a 80 m/s floor, 5 m/s² of
-    /// acceleration (about 0.5 g) and a 150 m/s start.
-    pub fn jet_uav() -> FlightLimits {
-        FlightLimits {
-            max_bank_deg: 60.0,
-            min_speed_mps: 80.0,
-            max_accel_mps2: 5.0,
-            start_speed_mps: 150.0,
-        }
-    }
-
-    /// The fastest turn at `speed_mps`, rad/s: g·tan(bank)/v.
-    pub fn max_turn_rate(&self, speed_mps: f64) -> f64 {
-        G_MPS2 * self.max_bank_deg.to_radians().tan() / speed_mps.max(1e-9)
-    }
-
-    /// The largest heading change over one step of `dt_s` flown at mean speed
-    /// `mean_speed_mps`, rad.
-    pub fn max_turn_per_step(&self, mean_speed_mps: f64, dt_s: f64) -> f64 {
-        self.max_turn_rate(mean_speed_mps) * dt_s
-    }
-
-    /// The speed after one step of `dt_s` from `speed_mps` with the speed-change output
-    /// `a` in [-1, 1] (a fraction of the acceleration limit), inside
-    /// `[min_speed_mps, max_speed_mps]`.
-    pub fn speed_after(&self, speed_mps: f64, a: f64, max_speed_mps: f64, dt_s: f64) -> f64 {
-        (speed_mps + a * self.max_accel_mps2 * dt_s).clamp(self.min_speed_mps, max_speed_mps)
-    }
-
-    fn problems(&self, uavs: &[UavSpec], dt_s: f64, out: &mut Vec<String>) {
-        let f = |x: f64| x.is_finite() && x > 0.0;
-        if !(self.max_bank_deg > 0.0 && self.max_bank_deg < 85.0) {
-            out.push("flight.max_bank_deg must lie in (0, 85)".to_string());
-        }
-        if !f(self.min_speed_mps) {
-            out.push("flight.min_speed_mps must be positive".to_string());
-        }
-        if !f(self.max_accel_mps2) {
-            out.push("flight.max_accel_mps2 must be positive".to_string());
-        }
-        if !out.iter().any(|p| p.starts_with("flight.")) {
-            // A step's turn is taken the short way round, so it must stay below half a
-            // turn even at the slowest speed.
-            let t = self.max_turn_per_step(self.min_speed_mps, dt_s);
-            if t >= std::f64::consts::PI {
-                out.push(format!(
-                    "flight limits allow a turn of {:.0}° in one {dt_s} s step at {} m/s; \
-                     at most 180° can be flown (raise min_speed_mps or lower max_bank_deg)",
-                    t.to_degrees(),
-                    self.min_speed_mps
-                ));
-            }
-        }
-        for (i, u) in uavs.iter().enumerate() {
-            if u.max_speed_mps < self.min_speed_mps {
-                out.push(format!(
-                    "uavs[{i}].max_speed_mps ({}) is below flight.min_speed_mps ({})",
-                    u.max_speed_mps, self.min_speed_mps
-                ));
-            }
-            if !(self.start_speed_mps >= self.min_speed_mps
-                && self.start_speed_mps <= u.max_speed_mps)
-            {
-                out.push(format!(
-                    "flight.start_speed_mps ({}) must lie in [{}, {}] for uavs[{i}]",
-                    self.start_speed_mps, self.min_speed_mps, u.max_speed_mps
-                ));
-            }
-        }
-    }
 }
 
 /// A complete scenario: everything the engine needs besides the actions.
@@ -217,6 +159,10 @@ pub struct Scenario {
     pub flight: Option<FlightLimits>,
     /// Start randomisation used by `reset`.
     pub randomisation: Randomisation,
+    /// Which rules the random starts and the lower bound follow (the paper's unless
+    /// said).
+    #[serde(default, skip_serializing_if = "Family::is_paper")]
+    pub family: Family,
     /// Least distance, km, that a fighter or jammer keeps outside a ready SAM's current
     /// range: closer is the failure `too_close` (the planner's safety buffer, asked for
     /// by a plan request; 0, the default, is the paper's rule, which only forbids being
@@ -232,13 +178,16 @@ fn is_zero(x: &f64) -> bool {
 /// The largest clearance a scenario takes, km.
 pub const MAX_CLEARANCE_KM: f64 = 10.0;
 
-/// Built-in scenario names.
+/// Built-in scenario names of the paper's family.
 pub const SCENARIO_NAMES: [&str; 4] = [
     "fighter-jammer",
     "fighter-decoy",
     "fighter-jammer-fixed-wing",
     "fighter-decoy-fixed-wing",
 ];
+
+/// Built-in scenario names of the `strike` family (its default package).
+pub const STRIKE_NAMES: [&str; 2] = ["strike", "strike-fixed-wing"];
 
 /// The name suffix of a built-in scenario's fixed-wing variant.
 pub const FIXED_WING_SUFFIX: &str = "-fixed-wing";
@@ -264,6 +213,7 @@ impl Scenario {
             action_frame: ActionFrame::Absolute,
             flight: None,
             randomisation: Randomisation::Local { radius_km: 10.0 },
+            family: Family::Paper,
             clearance_km: 0.0,
         }
     }
@@ -277,7 +227,7 @@ impl Scenario {
         self.flight = Some(FlightLimits::jet_uav());
         self.action_frame = ActionFrame::Turn;
         self.observation = ObsLayout::EgoFlight;
-        self.start_margin_km = 8.0;
+        self.start_margin_km = self.start_margin_km.max(8.0);
         self
     }
 
@@ -292,18 +242,21 @@ impl Scenario {
                     max_speed_mps: DEFAULT_MAX_SPEED_MPS,
                     range_km: 30.0,
                     nominal_start: [40.0, 40.0],
+                    weapons: None,
                 },
                 UavSpec {
                     role: UavRole::Jammer,
                     max_speed_mps: DEFAULT_MAX_SPEED_MPS,
                     range_km: 50.0,
                     nominal_start: [30.0, 30.0],
+                    weapons: None,
                 },
             ],
             vec![SamSpec {
                 range_km: 40.0,
                 jammed_range_km: 25.0,
                 nominal_pos: [80.0, 80.0],
+                reengage_steps: None,
             }],
         )
     }
@@ -319,20 +272,90 @@ impl Scenario {
                     max_speed_mps: DEFAULT_MAX_SPEED_MPS,
                     range_km: 20.0,
                     nominal_start: [40.0, 40.0],
+                    weapons: None,
                 },
                 UavSpec {
                     role: UavRole::Decoy,
                     max_speed_mps: DEFAULT_MAX_SPEED_MPS,
                     range_km: 0.0,
                     nominal_start: [30.0, 30.0],
+                    weapons: None,
                 },
             ],
             vec![SamSpec {
                 range_km: 20.0,
                 jammed_range_km: 20.0,
                 nominal_pos: [80.0, 80.0],
+                reengage_steps: None,
             }],
         )
+    }
+
+    /// A `strike` package with the family's defaults (sead-model.md): fighters
+    /// (attack 30 km), jammers (jam 50 km) and decoys at 250 m/s against SAMs of 40 km
+    /// (25 km jammed, 40 s re-engagement) on a map of side `map_km` (the family's
+    /// default: [`STRIKE_MAP_KM`]). Nominal starts: the UAVs spread north–south in the
+    /// west third (fighters at 20 % of the side, decoys at 17.5 %, jammers at 15 %), the
+    /// SAMs in the east half, in two columns once there are more than four.
+    pub fn strike(p: Package, map_km: f64) -> Scenario {
+        let l = map_km;
+        let spread = |k: usize, n: usize| l * (k as f64 + 1.0) / (n as f64 + 1.0);
+        let uav = |role, range_km, x: f64, k, n| UavSpec {
+            role,
+            max_speed_mps: DEFAULT_MAX_SPEED_MPS,
+            range_km,
+            nominal_start: [x * l, spread(k, n)],
+            weapons: None,
+        };
+        let mut uavs = Vec::with_capacity(p.uavs());
+        uavs.extend(
+            (0..p.fighters).map(|k| uav(UavRole::Fighter, STRIKE_ATTACK_KM, 0.2, k, p.fighters)),
+        );
+        uavs.extend(
+            (0..p.jammers).map(|k| uav(UavRole::Jammer, STRIKE_JAM_KM, 0.15, k, p.jammers)),
+        );
+        uavs.extend((0..p.decoys).map(|k| uav(UavRole::Decoy, 0.0, 0.175, k, p.decoys)));
+        // Two columns (at 65 % and 85 % of the side) once there are more than four.
+        let columns = if p.sams > 4 { 2 } else { 1 };
+        let sams = (0..p.sams)
+            .map(|j| {
+                let (c, k) = (j % columns, j / columns);
+                let x = if columns == 1 { 0.7 } else { [0.65, 0.85][c] };
+                let n = (p.sams + columns - 1 - c) / columns; // SAMs in column c
+
+                SamSpec {
+                    range_km: STRIKE_SAM_KM,
+                    jammed_range_km: STRIKE_SAM_JAMMED_KM,
+                    nominal_pos: [x * l, spread(k, n)],
+                    reengage_steps: None,
+                }
+            })
+            .collect();
+        let mut sc = Scenario::base("strike", uavs, sams);
+        sc.family = Family::Strike;
+        sc.map_size_km = l;
+        sc.max_steps = STRIKE_MAX_STEPS;
+        sc.start_margin_km = STRIKE_START_MARGIN_KM;
+        sc.observation = ObsLayout::Ego;
+        sc.action_frame = ActionFrame::SamRelative;
+        sc
+    }
+
+    /// The package's make-up.
+    pub fn package(&self) -> Package {
+        let n = |r| self.uavs.iter().filter(|u| u.role == r).count();
+        Package {
+            fighters: n(UavRole::Fighter),
+            jammers: n(UavRole::Jammer),
+            decoys: n(UavRole::Decoy),
+            sams: self.sams.len(),
+        }
+    }
+
+    /// Steps SAM `j` stays busy after firing: its own re-engagement, else the
+    /// scenario's.
+    pub fn reengage_steps_of(&self, j: usize) -> u32 {
+        self.sams[j].reengage_steps.unwrap_or(self.reengage_steps)
     }
 
     /// A built-in scenario by name.
@@ -342,6 +365,10 @@ impl Scenario {
             "fighter-decoy" => Some(Scenario::fighter_decoy()),
             "fighter-jammer-fixed-wing" => Some(Scenario::fighter_jammer().fixed_wing()),
             "fighter-decoy-fixed-wing" => Some(Scenario::fighter_decoy().fixed_wing()),
+            "strike" => Some(Scenario::strike(Package::DEFAULT, STRIKE_MAP_KM)),
+            "strike-fixed-wing" => {
+                Some(Scenario::strike(Package::DEFAULT, STRIKE_MAP_KM).fixed_wing())
+            }
             _ => None,
         }
     }
@@ -364,6 +391,34 @@ impl Scenario {
     /// Distance flown in one step at full speed, km.
     pub fn max_step_km(&self, uav: usize) -> f64 {
         self.uavs[uav].max_speed_mps * self.dt_s / 1000.0
+    }
+
+    /// The checks of the units' make-up: a strike package within the family's limits,
+    /// weapons only on fighters.
+    fn package_problems(&self, problems: &mut Vec<String>) {
+        if self.family == Family::Strike {
+            let (p, lim) = (self.package(), STRIKE_LIMITS);
+            for (what, n, lo, hi) in [
+                ("fighters", p.fighters, 1, lim.fighters),
+                ("jammers", p.jammers, 0, lim.jammers),
+                ("decoys", p.decoys, 0, lim.decoys),
+                ("SAMs", p.sams, 1, lim.sams),
+            ] {
+                if n < lo || n > hi {
+                    problems.push(format!(
+                        "a strike package takes {lo} to {hi} {what}, got {n}"
+                    ));
+                }
+            }
+        }
+        for (i, u) in self.uavs.iter().enumerate() {
+            if u.weapons.is_some() && u.role != UavRole::Fighter {
+                problems.push(format!(
+                    "uavs[{i}]: only a fighter carries weapons, this is a {}",
+                    u.role.as_str()
+                ));
+            }
+        }
     }
 
     /// Checks the scenario's own consistency; each problem is named.
@@ -404,6 +459,7 @@ impl Scenario {
                 ));
             }
         }
+        self.package_problems(&mut problems);
         if !(0.0..=MAX_CLEARANCE_KM).contains(&self.clearance_km) {
             problems.push(format!(
                 "clearance_km must lie in [0, {MAX_CLEARANCE_KM}], got {}",
@@ -411,7 +467,8 @@ impl Scenario {
             ));
         }
         if let Some(f) = &self.flight {
-            f.problems(&self.uavs, self.dt_s, &mut problems);
+            let max_speeds: Vec<f64> = self.uavs.iter().map(|u| u.max_speed_mps).collect();
+            f.problems(&max_speeds, self.dt_s, &mut problems);
         }
         if self.flight.is_some() != (self.action_frame == ActionFrame::Turn) {
             problems.push(format!(

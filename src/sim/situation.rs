@@ -203,12 +203,13 @@ impl Underway {
         for (j, s) in self.sams.iter().enumerate() {
             let f = format!("sams[{j}]");
             check_position(format!("{f}.position"), &s.pos, scenario, &mut out);
-            if s.cooldown_steps > scenario.reengage_steps {
+            if s.cooldown_steps > scenario.reengage_steps_of(j) {
                 out.push(
                     format!("{f}.cooldown_s"),
                     format!(
                         "{} steps exceed the re-engagement time of {} steps",
-                        s.cooldown_steps, scenario.reengage_steps
+                        s.cooldown_steps,
+                        scenario.reengage_steps_of(j)
                     ),
                 );
             }
@@ -301,6 +302,8 @@ impl Underway {
                     pos: u.pos.into(),
                     alive: u.alive,
                     left_map: false,
+                    // Re-planning a package with weapons is for the strike request.
+                    weapons: None,
                     last_command: Command {
                         // A heading already in (−π, π] is taken as it is, bit for bit.
                         heading_rad: if u.heading_rad > -std::f64::consts::PI

@@ -21,6 +21,9 @@ pub struct UavState {
     /// heading toward the nearest SAM at the start speed, and what the next turn and
     /// speed change start from).
     pub last_command: Command,
+    /// Weapons a fighter has left (`None`: unlimited).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weapons: Option<u32>,
 }
 
 /// Dynamic state of one SAM.

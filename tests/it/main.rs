@@ -15,5 +15,6 @@ mod policy;
 mod render;
 mod search;
 mod sim;
+mod strike;
 mod train;
 mod unchanged;

@@ -32,7 +32,7 @@ fn episode(sc: &Scenario, seed: u64, driver: Driver) -> String {
     let mut rng = Rng::seed_from_u64(seed ^ 0x5EAD);
     let (obs, info) = env.reset(Some(seed));
     let mut h = Sha256::new();
-    let mut put_obs = |h: &mut Sha256, obs: &[f32]| {
+    let put_obs = |h: &mut Sha256, obs: &[f32]| {
         for x in obs {
             h.update(x.to_bits().to_le_bytes());
         }

@@ -74,7 +74,7 @@ impl From<&Outcome> for OutcomeDto {
         OutcomeDto {
             status: Name::Borrowed(o.status().as_str()),
             reason: failure.map(|f| Name::Borrowed(f.reason().as_str())),
-            uav: failure.map(|f| f.uav()),
+            uav: failure.and_then(|f| f.uav()),
             by_sam: failure.and_then(|f| f.by_sam()),
             caption: o.caption(),
         }

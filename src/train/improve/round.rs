@@ -137,27 +137,7 @@ pub fn improve_round(
         improve_rollout(cfg, net, &cands, &t, ex, &mut out, &mut fixed)?;
     }
     if cfg.resume_states > 0 {
-        // A checkpoint from before the curriculum holds its resumed states alone.
-        if ex.backward.is_empty() && !ex.resume.is_empty() {
-            ex.backward = ex
-                .resume
-                .iter()
-                .map(|s| BackwardPlan {
-                    points: vec![s.clone()],
-                    at: 0,
-                })
-                .collect();
-        }
-        let mut older = std::mem::take(&mut ex.backward);
-        if cfg.backward_step > 0 {
-            older = retreat(net, &venv.envs()[0], older, &mut out)?;
-            ex.mastered += out.mastered as u64;
-        }
-        fixed.append(&mut older);
-        fixed.truncate(cfg.resume_states);
-        ex.backward = fixed;
-        ex.resume = ex.backward.iter().map(|p| p.current().clone()).collect();
-        venv.set_resume_states(ex.resume.clone(), cfg.resume_share);
+        update_resumed(cfg, net, ex, venv, fixed, &mut out)?;
     }
     ex.trim(cfg.buffer);
     ex.rounds += 1;
@@ -165,6 +145,42 @@ pub fn improve_round(
     ex.labelled_states += out.labelled_states as u64;
     ex.fixed += out.fixed as u64;
     Ok(out)
+}
+
+/// Resumed starts after a round: this round's fixed rollouts (`fixed`) go first, the
+/// older plans move back where the policy now wins from them (with a backward
+/// curriculum), the newest `resume_states` are kept, and `venv` resumes their current
+/// points.
+fn update_resumed(
+    cfg: &ImproveConfig,
+    net: &ActorCritic,
+    ex: &mut ImproveState,
+    venv: &mut VecEnv,
+    mut fixed: Vec<BackwardPlan>,
+    out: &mut ImproveRound,
+) -> anyhow::Result<()> {
+    // A checkpoint from before the curriculum holds its resumed states alone.
+    if ex.backward.is_empty() && !ex.resume.is_empty() {
+        ex.backward = ex
+            .resume
+            .iter()
+            .map(|s| BackwardPlan {
+                points: vec![s.clone()],
+                at: 0,
+            })
+            .collect();
+    }
+    let mut older = std::mem::take(&mut ex.backward);
+    if cfg.backward_step > 0 {
+        older = retreat(net, &venv.envs()[0], older, out)?;
+        ex.mastered += out.mastered as u64;
+    }
+    fixed.append(&mut older);
+    fixed.truncate(cfg.resume_states);
+    ex.backward = fixed;
+    ex.resume = ex.backward.iter().map(|p| p.current().clone()).collect();
+    venv.set_resume_states(ex.resume.clone(), cfg.resume_share);
+    Ok(())
 }
 
 /// The states of a rollout of `len` steps to try: at most `cfg.states`, spread evenly,
@@ -235,6 +251,37 @@ fn backward_plan(trail: &[State], s: usize, step: usize) -> BackwardPlan {
     BackwardPlan { points, at: 0 }
 }
 
+/// How far a candidate from `env` is flown, steps: for a slow success, until it would no
+/// longer gain `min_gain_steps` on the policy's `base_left` (`None`: nothing to gain);
+/// for a failure, to the step cap; either capped by `horizon_factor`.
+fn candidate_limit(
+    cfg: &ImproveConfig,
+    env: &Env,
+    base_success: bool,
+    base_left: u32,
+    max_steps: u32,
+) -> Option<u32> {
+    let limit = if base_success {
+        match base_left.checked_sub(cfg.min_gain_steps) {
+            Some(l) if l > 0 => l,
+            _ => return None,
+        }
+    } else {
+        max_steps.saturating_sub(env.episode_step()).max(1)
+    };
+    Some(match cfg.horizon_factor {
+        f if f > 0.0 => {
+            let b = remaining_steps(env.scenario(), env.state());
+            if b.is_finite() {
+                limit.min((f * b).ceil() as u32 + 10)
+            } else {
+                limit
+            }
+        }
+        _ => limit,
+    })
+}
+
 /// Tries the candidates at the tried states of `t`'s rollout; labels the winners, and
 /// records in `fixed` the plans where a candidate turned its failure into a success.
 fn improve_rollout(
@@ -266,24 +313,8 @@ fn improve_rollout(
             }
         }
         let base_left = (total - s) as u32;
-        let limit = if base_success {
-            match base_left.checked_sub(cfg.min_gain_steps) {
-                Some(l) if l > 0 => l,
-                _ => continue,
-            }
-        } else {
-            max_steps.saturating_sub(env.episode_step()).max(1)
-        };
-        let limit = match cfg.horizon_factor {
-            f if f > 0.0 => {
-                let b = remaining_steps(env.scenario(), env.state());
-                if b.is_finite() {
-                    limit.min((f * b).ceil() as u32 + 10)
-                } else {
-                    limit
-                }
-            }
-            _ => limit,
+        let Some(limit) = candidate_limit(cfg, &env, base_success, base_left, max_steps) else {
+            continue;
         };
         let starts = vec![(env.clone(), obs.clone()); cands.len()];
         let frame = env.scenario().action_frame;
