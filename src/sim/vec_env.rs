@@ -244,6 +244,21 @@ impl VecEnv {
         self.replay.state_next = 0;
     }
 
+    /// As [`VecEnv::set_resume_states`], but the turn goes on from the state it had
+    /// reached: `inserted` new states were put before the old ones (newest first), so
+    /// its position moves with them. Over many calls every state gets its turn, where a
+    /// restarted turn only ever reaches the first few.
+    pub fn continue_resume_states(&mut self, states: Vec<State>, share: f64, inserted: usize) {
+        let next = self.replay.state_next + inserted;
+        self.replay.state_next = if states.is_empty() {
+            0
+        } else {
+            next % states.len()
+        };
+        self.replay.states = states;
+        self.replay.state_share = share;
+    }
+
     /// Number of environments.
     pub fn len(&self) -> usize {
         self.envs.len()

@@ -278,6 +278,47 @@ fn a_share_of_resets_resumes_mid_episode_states_in_turn() {
     );
 }
 
+/// With the backward curriculum the turn through the resumed states goes on across
+/// rounds (`VecEnv::continue_resume_states`): a new state put first does not send the
+/// turn back to the start, as `set_resume_states` does.
+#[test]
+fn a_continued_turn_reaches_the_older_resumed_states() {
+    let sc = Scenario::by_name("fighter-jammer").unwrap();
+    let mut env = Env::new(sc.clone()).unwrap();
+    env.reset_to(&Situation::nominal(&sc)).unwrap();
+    let mut at = std::collections::BTreeMap::new();
+    for step in 1..=12 {
+        env.step(&scripted_action(&sc, env.state())).unwrap();
+        at.insert(step, env.state().clone());
+    }
+    let (a, b, c) = (at[&5].clone(), at[&12].clone(), at[&8].clone());
+    // Steps one environment to its next reset and returns the state it restarted from.
+    let next_start = |venv: &mut VecEnv| loop {
+        let actions = scripted_action(&sc, venv.envs()[0].state());
+        if !venv.step(&actions).unwrap().ended.is_empty() {
+            return venv.envs()[0].state().clone();
+        }
+    };
+    let fresh = |states: &[State]| {
+        let mut venv = VecEnv::new(&sc, 1).unwrap();
+        venv.reset(3);
+        venv.set_resume_states(states.to_vec(), 1.0);
+        venv
+    };
+    let mut venv = fresh(&[a.clone(), b.clone()]);
+    assert_eq!(next_start(&mut venv), a);
+    let mut restarted = venv.clone();
+    venv.continue_resume_states(vec![c.clone(), a.clone(), b.clone()], 1.0, 1);
+    assert_eq!(next_start(&mut venv), b, "the turn had reached b");
+    assert_eq!(next_start(&mut venv), c, "then round again, newest first");
+    restarted.set_resume_states(vec![c.clone(), a, b], 1.0);
+    assert_eq!(
+        next_start(&mut restarted),
+        c,
+        "a restarted turn begins at the newest"
+    );
+}
+
 /// The backward curriculum (`improve.backward_step`): where the deterministic policy now
 /// wins from a plan's resumed state, the state moves one point back towards the
 /// episode's start; a plan won from its first point is done and dropped.

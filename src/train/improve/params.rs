@@ -75,7 +75,9 @@ pub struct ImproveConfig {
     /// flies from each plan's current state, and where it now wins, that plan's
     /// resumed state moves `k` steps back, towards the start (Salimans & Chen 2018's
     /// starts moved back along a demonstration, the demonstration being the search's
-    /// fix). A plan won from its first state is done and dropped, making room.
+    /// fix). A plan won from its first state is done and dropped, making room. The
+    /// resets' turn through the plans then goes on across rounds, so every plan's point
+    /// is practised (with `0` it restarts each round at the newest).
     pub backward_step: usize,
 }
 

@@ -175,11 +175,19 @@ fn update_resumed(
         older = retreat(net, &venv.envs()[0], older, out)?;
         ex.mastered += out.mastered as u64;
     }
+    let inserted = fixed.len().min(cfg.resume_states);
     fixed.append(&mut older);
     fixed.truncate(cfg.resume_states);
     ex.backward = fixed;
     ex.resume = ex.backward.iter().map(|p| p.current().clone()).collect();
-    venv.set_resume_states(ex.resume.clone(), cfg.resume_share);
+    if cfg.backward_step > 0 {
+        // The curriculum's points further back must be practised too: the turn goes on
+        // across rounds (restarted, it reaches only the newest few before the next
+        // round, which are the states just fixed).
+        venv.continue_resume_states(ex.resume.clone(), cfg.resume_share, inserted);
+    } else {
+        venv.set_resume_states(ex.resume.clone(), cfg.resume_share);
+    }
     Ok(())
 }
 
