@@ -16,7 +16,8 @@
 //! * [`observation`] — the `paper` and `markov` observation layouts.
 //! * [`reward`] — the `paper` and `shaped` rewards.
 //! * [`randomise`] — `local` and `wide` start randomisation.
-//! * [`tactic`] — scripted expert tactics (baseline and test oracle).
+//! * [`tactic`] — scripted expert tactics (baseline and test oracle); [`sequential`] —
+//!   the `strike` family's sequential baseline.
 //! * [`vec_env`] — many environments stepped together, with auto-reset.
 
 pub mod action;
@@ -31,6 +32,7 @@ pub mod randomise;
 pub mod reward;
 pub mod rules;
 pub mod scenario;
+pub mod sequential;
 pub mod situation;
 pub mod state;
 pub mod tactic;

@@ -296,7 +296,8 @@ impl Scenario {
     /// (25 km jammed, 40 s re-engagement) on a map of side `map_km` (the family's
     /// default: [`STRIKE_MAP_KM`]). Nominal starts: the UAVs spread north–south in the
     /// west third (fighters at 20 % of the side, decoys at 17.5 %, jammers at 15 %), the
-    /// SAMs in the east half, in two columns once there are more than four.
+    /// SAMs in the east half, in two columns once there are more than four, at least
+    /// 50 km apart up to ten SAMs on the default map.
     pub fn strike(p: Package, map_km: f64) -> Scenario {
         let l = map_km;
         let spread = |k: usize, n: usize| l * (k as f64 + 1.0) / (n as f64 + 1.0);
@@ -315,18 +316,18 @@ impl Scenario {
             (0..p.jammers).map(|k| uav(UavRole::Jammer, STRIKE_JAM_KM, 0.15, k, p.jammers)),
         );
         uavs.extend((0..p.decoys).map(|k| uav(UavRole::Decoy, 0.0, 0.175, k, p.decoys)));
-        // Two columns (at 65 % and 85 % of the side) once there are more than four.
+        // One column at 70 % of the side, or two (57.5 % and 87.5 %) once there are more
+        // than four; rows evenly spread, so up to ten keep the random starts' spacing.
         let columns = if p.sams > 4 { 2 } else { 1 };
         let sams = (0..p.sams)
             .map(|j| {
                 let (c, k) = (j % columns, j / columns);
-                let x = if columns == 1 { 0.7 } else { [0.65, 0.85][c] };
+                let x = if columns == 1 { 0.7 } else { [0.575, 0.875][c] };
                 let n = (p.sams + columns - 1 - c) / columns; // SAMs in column c
-
                 SamSpec {
                     range_km: STRIKE_SAM_KM,
                     jammed_range_km: STRIKE_SAM_JAMMED_KM,
-                    nominal_pos: [x * l, spread(k, n)],
+                    nominal_pos: [x * l, l * (k as f64 + 0.5) / n as f64],
                     reengage_steps: None,
                 }
             })

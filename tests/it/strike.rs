@@ -9,6 +9,7 @@ use sead_planner::rng::Rng;
 use sead_planner::sim::bound::remaining_steps;
 use sead_planner::sim::randomise::{is_fair_start, sample_situation};
 use sead_planner::sim::scenario::{STRIKE_LIMITS, STRIKE_NAMES, STRIKE_SAM_SPACING_KM};
+use sead_planner::sim::sequential::Sequential;
 use sead_planner::sim::{
     ActionFrame, Env, EventKind, Failure, Family, Outcome, Package, Randomisation, Scenario,
     Situation, StepResult, UavRole,
@@ -418,4 +419,70 @@ fn random_strike_episodes_are_seeded_and_end_well_formed() {
     let roles: Vec<UavRole> = sc.uavs.iter().map(|u| u.role).collect();
     assert_eq!(roles.iter().filter(|r| **r == UavRole::Decoy).count(), 8);
     assert!(roles.windows(2).all(|w| w[0] as u8 <= w[1] as u8));
+}
+
+/// Success rate and mean steps of the sequential baseline on `n` starts of `sc`.
+fn sequential_on(sc: &Scenario, rnd: Randomisation, n: u64) -> (f64, f64, f64, Vec<String>) {
+    let (mut wins, mut steps, mut bound, mut fails) = (0, 0.0, 0.0, Vec::new());
+    for seed in 0..n {
+        let mut rng = Rng::seed_from_u64(1000 + seed);
+        let s = sample_situation(sc, rnd, &mut rng);
+        let mut env = env_at(sc, &s);
+        let b = remaining_steps(sc, env.state());
+        let base = Sequential::new(env.state());
+        loop {
+            let r = env.step(&base.action(sc, env.state())).unwrap();
+            if r.terminated || r.truncated {
+                match r.info.outcome {
+                    Some(Outcome::Success) => {
+                        let t = env.state().step as f64;
+                        assert!(t >= b - 1e-9, "{s:?}: {t} steps beat the bound {b}");
+                        wins += 1;
+                        steps += env.state().step as f64;
+                        bound += b;
+                    }
+                    o => fails.push(format!("{o:?}")),
+                }
+                break;
+            }
+        }
+    }
+    let w = wins.max(1) as f64;
+    (wins as f64 / n as f64, steps / w, bound / w, fails)
+}
+
+#[test]
+fn the_sequential_baseline_wins_every_set_and_no_success_beats_the_bound() {
+    for (p, l) in sets() {
+        let sc = Scenario::strike(p, l);
+        let (rate, steps, bound, fails) = sequential_on(&sc, Randomisation::Wide, 40);
+        assert!(rate >= 0.95, "{}: {rate} ({fails:?})", p.label());
+        assert!(
+            steps > bound,
+            "{}: {steps} steps against a bound of {bound}",
+            p.label()
+        );
+        // The nominal package too.
+        let mut env = env_at(&sc, &Situation::nominal(&sc));
+        let base = Sequential::new(env.state());
+        let order = base.order.clone();
+        let mut struck = Vec::new();
+        let outcome = loop {
+            let r = env.step(&base.action(&sc, env.state())).unwrap();
+            for e in &r.info.events {
+                if let EventKind::SamDestroyed { sam, .. } = e.kind {
+                    struck.push(sam);
+                }
+            }
+            if r.terminated || r.truncated {
+                break r.info.outcome;
+            }
+        };
+        assert_eq!(outcome, Some(Outcome::Success), "{} nominal", p.label());
+        assert_eq!(struck, order, "{}: one at a time, in its order", p.label());
+    }
+    // Without a jammer, each SAM is opened by a decoy crossing the ring with a fighter.
+    let sc = Scenario::strike(package(2, 0, 2, 2), 200.0);
+    let (rate, _, _, fails) = sequential_on(&sc, Randomisation::Wide, 40);
+    assert!(rate >= 0.95, "decoys only: {rate} ({fails:?})");
 }
