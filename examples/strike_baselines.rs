@@ -1,5 +1,6 @@
-//! Issue 26's baseline (a), the sequential tactic (`sim::sequential`), on `wide` starts
-//! of the issue's five sets, beside the family's lower bound: one CSV row per set.
+//! Issue 26's hand baselines (`sim::sequential`): (a) the sequential tactic and the
+//! greedy parallel heuristic the issue quotes, on `wide` starts of the issue's five
+//! sets, beside the family's lower bound: one CSV row per set and baseline.
 //!
 //! `cargo run --release --example strike_baselines -- [STARTS] [SEED]` (defaults: 200
 //! starts per set, seed 2612250001, fresh for issue 26).
@@ -7,7 +8,7 @@
 use sead_planner::rng::Rng;
 use sead_planner::sim::bound::remaining_steps;
 use sead_planner::sim::randomise::sample_situation;
-use sead_planner::sim::sequential::Sequential;
+use sead_planner::sim::sequential::{Parallel, Sequential};
 use sead_planner::sim::{Env, FailureReason, Outcome, Package, Randomisation, Scenario};
 
 fn main() {
@@ -63,8 +64,8 @@ fn main() {
             300.0,
         ),
     ];
-    println!("set,map_km,starts,success_rate,mean_steps,mean_bound,shot_down,left_map,truncated,out_of_weapons");
-    for (p, l) in sets {
+    println!("set,map_km,baseline,starts,success_rate,mean_steps,mean_bound,shot_down,left_map,truncated,out_of_weapons");
+    for ((p, l), parallel) in sets.iter().flat_map(|s| [(*s, false), (*s, true)]) {
         let sc = Scenario::strike(p, l);
         let mut rng = Rng::seed_from_u64(seed);
         let (mut wins, mut steps, mut bound) = (0u64, 0u64, 0.0);
@@ -74,11 +75,15 @@ fn main() {
             let mut env = Env::new(sc.clone()).expect("valid scenario");
             env.reset_to(&s).expect("a fair start");
             let b = remaining_steps(&sc, env.state());
-            let base = Sequential::new(env.state());
+            let sequential = Sequential::new(env.state());
+            let mut greedy = Parallel::default();
             let outcome = loop {
-                let r = env
-                    .step(&base.action(&sc, env.state()))
-                    .expect("an action per UAV");
+                let a = if parallel {
+                    greedy.action(&sc, env.state())
+                } else {
+                    sequential.action(&sc, env.state())
+                };
+                let r = env.step(&a).expect("an action per UAV");
                 if r.terminated || r.truncated {
                     break r.info.outcome;
                 }
@@ -100,8 +105,9 @@ fn main() {
         }
         let w = wins.max(1) as f64;
         println!(
-            "{},{l},{starts},{},{:.1},{:.1},{},{},{},{}",
+            "{},{l},{},{starts},{},{:.1},{:.1},{},{},{},{}",
             p.label(),
+            if parallel { "parallel" } else { "sequential" },
             wins as f64 / starts as f64,
             steps as f64 / w,
             bound / w,

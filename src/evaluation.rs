@@ -10,11 +10,11 @@ use crate::planner::search::{SearchMode, SearchReport, Searched};
 use crate::planner::{plan_mission, Controller, PlanError};
 use crate::rng::Rng;
 use crate::sim::bound::{hold_steps, remaining_steps, HOLD_START_STEPS};
-use crate::sim::Env;
 use crate::sim::{
     randomise::sample_situation, FailureReason, Mission, Outcome, OutcomeStatus, Randomisation,
     Scenario, Situation,
 };
+use crate::sim::{Env, Family};
 
 /// Seed of the held-out sets. Trainers draw their starts from streams derived from the
 /// run seed through [`Rng::derive`], never from this one.
@@ -49,7 +49,8 @@ pub struct EvalSet {
     pub situations: Vec<Situation>,
 }
 
-/// The standard sets: `n` local, `n` wide, nominal, Fig. 13, drawn from `seed`.
+/// The standard sets: `n` local, `n` wide, nominal, and for the paper's family Fig. 13,
+/// drawn from `seed`.
 pub fn eval_sets(scenario: &Scenario, n: usize, seed: u64) -> Vec<EvalSet> {
     let draw = |rnd: Randomisation, stream: u64| {
         let mut rng = Rng::derive(seed, stream);
@@ -57,7 +58,7 @@ pub fn eval_sets(scenario: &Scenario, n: usize, seed: u64) -> Vec<EvalSet> {
             .map(|_| sample_situation(scenario, rnd, &mut rng))
             .collect()
     };
-    vec![
+    let mut sets = vec![
         EvalSet {
             name: "local".into(),
             situations: draw(Randomisation::Local { radius_km: 10.0 }, 1),
@@ -70,11 +71,15 @@ pub fn eval_sets(scenario: &Scenario, n: usize, seed: u64) -> Vec<EvalSet> {
             name: "nominal".into(),
             situations: vec![Situation::nominal(scenario)],
         },
-        EvalSet {
+    ];
+    // Fig. 13 is a start of the paper's one-fighter, one-partner, one-SAM world.
+    if scenario.family == Family::Paper {
+        sets.push(EvalSet {
             name: "fig13".into(),
             situations: vec![fig13(scenario)],
-        },
-    ]
+        });
+    }
+    sets
 }
 
 /// Results on one set.

@@ -9,7 +9,7 @@ use sead_planner::rng::Rng;
 use sead_planner::sim::bound::remaining_steps;
 use sead_planner::sim::randomise::{is_fair_start, sample_situation};
 use sead_planner::sim::scenario::{STRIKE_LIMITS, STRIKE_NAMES, STRIKE_SAM_SPACING_KM};
-use sead_planner::sim::sequential::Sequential;
+use sead_planner::sim::sequential::{Parallel, Sequential};
 use sead_planner::sim::{
     ActionFrame, Env, EventKind, Failure, Family, Outcome, Package, Randomisation, Scenario,
     Situation, StepResult, UavRole,
@@ -423,6 +423,16 @@ fn random_strike_episodes_are_seeded_and_end_well_formed() {
 
 /// Success rate and mean steps of the sequential baseline on `n` starts of `sc`.
 fn sequential_on(sc: &Scenario, rnd: Randomisation, n: u64) -> (f64, f64, f64, Vec<String>) {
+    baseline_on(sc, rnd, n, false)
+}
+
+/// As [`sequential_on`], for the sequential baseline or (`parallel`) the greedy one.
+fn baseline_on(
+    sc: &Scenario,
+    rnd: Randomisation,
+    n: u64,
+    parallel: bool,
+) -> (f64, f64, f64, Vec<String>) {
     let (mut wins, mut steps, mut bound, mut fails) = (0, 0.0, 0.0, Vec::new());
     for seed in 0..n {
         let mut rng = Rng::seed_from_u64(1000 + seed);
@@ -430,8 +440,14 @@ fn sequential_on(sc: &Scenario, rnd: Randomisation, n: u64) -> (f64, f64, f64, V
         let mut env = env_at(sc, &s);
         let b = remaining_steps(sc, env.state());
         let base = Sequential::new(env.state());
+        let mut greedy = Parallel::default();
         loop {
-            let r = env.step(&base.action(sc, env.state())).unwrap();
+            let a = if parallel {
+                greedy.action(sc, env.state())
+            } else {
+                base.action(sc, env.state())
+            };
+            let r = env.step(&a).unwrap();
             if r.terminated || r.truncated {
                 match r.info.outcome {
                     Some(Outcome::Success) => {
@@ -452,11 +468,23 @@ fn sequential_on(sc: &Scenario, rnd: Randomisation, n: u64) -> (f64, f64, f64, V
 }
 
 #[test]
-fn the_sequential_baseline_wins_every_set_and_no_success_beats_the_bound() {
+fn the_hand_baselines_win_every_set_and_no_success_beats_the_bound() {
     for (p, l) in sets() {
         let sc = Scenario::strike(p, l);
         let (rate, steps, bound, fails) = sequential_on(&sc, Randomisation::Wide, 40);
         assert!(rate >= 0.95, "{}: {rate} ({fails:?})", p.label());
+        // The greedy pairs work in parallel: shorter missions, most of them won.
+        let (g_rate, g_steps, _, g_fails) = baseline_on(&sc, Randomisation::Wide, 40, true);
+        assert!(
+            g_rate >= 0.85,
+            "{} parallel: {g_rate} ({g_fails:?})",
+            p.label()
+        );
+        assert!(
+            g_steps < steps,
+            "{}: parallel {g_steps} against {steps}",
+            p.label()
+        );
         assert!(
             steps > bound,
             "{}: {steps} steps against a bound of {bound}",
