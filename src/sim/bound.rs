@@ -13,7 +13,8 @@
 //!   support can start at t_s = min(min over jammers max(0, d_js − jam range), min over
 //!   decoys max(0, d_ds − R)) (0 while it is jammed or reloading); a fighter f with
 //!   attack range a needs b_fs = d_fs − a when d_fs − R ≥ t_s (or R ≤ a), else
-//!   t_s + (R − a); the bound is the max over SAMs of the min over fighters of b_fs
+//!   t_s + (R − a) (from a state mid-mission, max(d_fs − a, t_s + min(R − a,
+//!   d_fs − a)), as the paper's fighter-jammer bound); the bound is the max over SAMs of the min over fighters of b_fs
 //!   (valid, not tight: it ignores that one fighter may have to strike several SAMs in
 //!   turn).
 //!
@@ -112,10 +113,13 @@ fn strike_steps(scenario: &Scenario, state: &State) -> f64 {
             .filter(|(u, _)| u.weapons != Some(0))
             .map(|(u, spec)| {
                 let (d, a) = ((u.pos - s.pos).norm(), spec.range_km);
+                let to_attack = (d - a).max(0.0);
                 if d - r >= t_s || r <= a {
-                    (d - a).max(0.0)
+                    to_attack
                 } else {
-                    t_s + (r - a)
+                    // Mid-mission a fighter may already be inside the ring: then only
+                    // its own last leg waits for the support.
+                    to_attack.max(t_s + (r - a).min(to_attack))
                 }
             })
             .fold(f64::INFINITY, f64::min);

@@ -156,13 +156,14 @@ pub(super) fn fighter_fire(sc: &Scenario, st: &mut State, events: &mut Vec<Event
     }
 }
 
-/// Weapons the live fighters have left (`None`: unlimited).
+/// Weapons the live fighters have left (`None`: unlimited, or no live fighter).
 pub fn weapons_left(sc: &Scenario, st: &State) -> Option<u64> {
-    let mut total = 0u64;
+    let mut total = None;
     for (u, _) in st.live_units(sc, UavRole::Fighter) {
-        total += u64::from(u.weapons?);
+        *total.get_or_insert(0) += u64::from(u.weapons?);
     }
-    Some(total)
+    // No live fighter: the loss itself is the failure, not the weapons.
+    total
 }
 
 /// Rule 5, the outcome: leaving the map, then a lost fighter or jammer (failure beats

@@ -296,8 +296,9 @@ impl Scenario {
     /// (25 km jammed, 40 s re-engagement) on a map of side `map_km` (the family's
     /// default: [`STRIKE_MAP_KM`]). Nominal starts: the UAVs spread north–south in the
     /// west third (fighters at 20 % of the side, decoys at 17.5 %, jammers at 15 %), the
-    /// SAMs in the east half, in two columns once there are more than four, at least
-    /// 50 km apart up to ten SAMs on the default map.
+    /// SAMs in the east half, in two columns once there are more than four (at least
+    /// 50 km apart up to eight SAMs on the default map; nine or ten share columns at
+    /// 40 km).
     pub fn strike(p: Package, map_km: f64) -> Scenario {
         let l = map_km;
         let spread = |k: usize, n: usize| l * (k as f64 + 1.0) / (n as f64 + 1.0);

@@ -343,6 +343,23 @@ fn the_familys_bound_is_the_paper_s_for_one_fighter_and_one_jammer_and_the_worst
     );
     assert!(env.state().sams.iter().all(|s| s.jammed));
     assert!((remaining_steps(&sc, env.state()) - 15.0).abs() < 1e-9);
+    // Mid-mission, a fighter inside the ring of a jammed SAM needs only its own leg:
+    // 35 km out, 5 steps to its 30 km attack range (each SAM's term on its own).
+    let one = strike(package(1, 1, 0, 1));
+    let env = env_mid(
+        &one,
+        &sit(&[[140.0 - 35.0, 60.0], [115.0, 100.0]], &[sams[0]]),
+    );
+    assert!(env.state().sams[0].jammed);
+    assert!((remaining_steps(&one, env.state()) - 5.0).abs() < 1e-9);
+    // Not yet jammed, it waits for the jammer (8 km from its 50 km) and then flies its
+    // last 10 km: 18 steps.
+    let env = env_mid(
+        &one,
+        &sit(&[[140.0 - 45.0, 60.0], [140.0 - 58.0, 60.0]], &[sams[0]]),
+    );
+    assert!(!env.state().sams[0].jammed);
+    assert!((remaining_steps(&one, env.state()) - 18.0).abs() < 1e-9);
     // Without support, a 40 km SAM cannot be struck from 30 km: no finite bound.
     let sc = strike(package(1, 0, 0, 1));
     let env = env_at(&sc, &sit(&[[20.0, 100.0]], &[[140.0, 100.0]]));
@@ -410,11 +427,16 @@ fn random_strike_episodes_are_seeded_and_end_well_formed() {
             }
         }
     };
+    let mut outcomes = std::collections::BTreeSet::new();
     for seed in 0..5 {
         let (a, outcome) = run(seed);
-        assert!(outcome.is_some());
-        assert_eq!((a, outcome.clone()), run(seed), "bit for bit");
+        outcomes.insert(format!("{outcome:?}"));
+        assert_eq!((a, outcome), run(seed), "bit for bit");
     }
+    assert!(
+        !outcomes.iter().any(|o| o.contains("Success")),
+        "random actions do not win a 22v10: {outcomes:?}"
+    );
     // The roles are as asked, in order: fighters, jammers, decoys.
     let roles: Vec<UavRole> = sc.uavs.iter().map(|u| u.role).collect();
     assert_eq!(roles.iter().filter(|r| **r == UavRole::Decoy).count(), 8);
