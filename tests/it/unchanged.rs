@@ -1,8 +1,10 @@
 //! The paper's four scenarios step exactly as they did before the `strike` family
 //! (issue 26) changed the engine: every observation, reward, flag, event and state of
-//! 960 seeded episodes per run is hashed and compared with the digests the build before
-//! that change wrote (`tests/fixtures/paper-episodes.json`). Regenerate only on purpose,
-//! with `UPDATE_GOLDEN=1`, and say why in the commit.
+//! 1600 seeded episodes per run is hashed and compared with the digests the build before
+//! that change wrote (`tests/fixtures/paper-episodes.json`): the tactic, the tactic with
+//! noise and random actions from fresh starts, the noisy tactic under a 2 km clearance
+//! (the `too_close` rule), and the noisy tactic from a state resumed 15 steps in.
+//! Regenerate only on purpose, with `UPDATE_GOLDEN=1`, and say why in the commit.
 
 use std::collections::BTreeMap;
 
@@ -26,11 +28,27 @@ enum Driver {
     Random,
 }
 
-/// The digest of one episode from `seed`'s start, to its end.
-fn episode(sc: &Scenario, seed: u64, driver: Driver) -> String {
+/// The digest of one episode from `seed`'s start, to its end; with `resume_at`, the
+/// tactic flies that many steps (fewer if its mission ends first) and a new environment
+/// resumes the state reached.
+fn episode(sc: &Scenario, seed: u64, driver: Driver, resume_at: Option<u32>) -> String {
     let mut env = Env::new(sc.clone()).unwrap();
     let mut rng = Rng::seed_from_u64(seed ^ 0x5EAD);
-    let (obs, info) = env.reset(Some(seed));
+    let (mut obs, mut info) = env.reset(Some(seed));
+    if let Some(k) = resume_at {
+        // The state k steps in, or the last before the end of a shorter mission.
+        let mut state = env.state().clone();
+        for _ in 0..k {
+            let r = env.step(&scripted_action(sc, env.state())).unwrap();
+            if r.terminated || r.truncated {
+                break;
+            }
+            state = env.state().clone();
+        }
+        env = Env::new(sc.clone()).unwrap();
+        obs = env.resume(state).unwrap();
+        info = Default::default();
+    }
     let mut h = Sha256::new();
     let put_obs = |h: &mut Sha256, obs: &[f32]| {
         for x in obs {
@@ -78,13 +96,17 @@ fn digests() -> BTreeMap<String, Vec<String>> {
         ] {
             let mut sc = Scenario::by_name(name).unwrap();
             sc.randomisation = rnd;
-            for (d, driver) in [
-                ("tactic", Driver::Tactic),
-                ("noisy", Driver::Noisy),
-                ("random", Driver::Random),
+            let mut cleared = sc.clone();
+            cleared.clearance_km = 2.0;
+            for (d, sc, driver, resume_at) in [
+                ("tactic", &sc, Driver::Tactic, None),
+                ("noisy", &sc, Driver::Noisy, None),
+                ("random", &sc, Driver::Random, None),
+                ("clearance", &cleared, Driver::Noisy, None),
+                ("resumed", &sc, Driver::Noisy, Some(15)),
             ] {
                 let eps = (0..40u64)
-                    .map(|k| episode(&sc, 1000 * k + 7, driver))
+                    .map(|k| episode(sc, 1000 * k + 7, driver, resume_at))
                     .collect();
                 out.insert(format!("{name}/{set}/{d}"), eps);
             }
@@ -102,7 +124,7 @@ fn the_paper_scenarios_step_bit_for_bit_as_before_the_strike_family() {
     let before: BTreeMap<String, Vec<String>> =
         serde_json::from_str(&std::fs::read_to_string(FIXTURE).expect("fixture committed"))
             .unwrap();
-    assert_eq!(before.len(), 24, "4 scenarios × 2 sets × 3 drivers");
+    assert_eq!(before.len(), 40, "4 scenarios × 2 sets × 5 drivers");
     for (key, eps) in &before {
         let got = &now[key];
         let diff: Vec<usize> = (0..eps.len()).filter(|&k| eps[k] != got[k]).collect();
@@ -114,5 +136,7 @@ fn the_paper_scenarios_step_bit_for_bit_as_before_the_strike_family() {
     }
     // The episodes are not all alike: the digests tell the drivers and seeds apart.
     let all: std::collections::BTreeSet<&String> = before.values().flatten().collect();
-    assert!(all.len() > 900, "{} distinct of 960", all.len());
+    // (A noisy mission that keeps the 2 km clearance flies as without it, so about half
+    // of the clearance episodes repeat a noisy one; the rest end `too_close`.)
+    assert!(all.len() > 1350, "{} distinct of 1600", all.len());
 }
