@@ -95,10 +95,7 @@ impl Sequential {
             if !st.uavs[i].alive {
                 continue;
             }
-            let (heading, speed) = steer(sc, st, i, c, &goal);
-            let a = action_for(sc, st, i, heading, speed);
-            action[2 * i] = a[0];
-            action[2 * i + 1] = a[1];
+            fly(sc, st, i, c, &goal, &mut action);
         }
         action
     }
@@ -168,10 +165,7 @@ impl Parallel {
             }) else {
                 continue;
             };
-            let (heading, speed) = steer(sc, st, i, c, &goal);
-            let a = action_for(sc, st, i, heading, speed);
-            action[2 * i] = a[0];
-            action[2 * i + 1] = a[1];
+            fly(sc, st, i, c, &goal, &mut action);
         }
         action
     }
@@ -321,6 +315,14 @@ fn pair_goals(
         // Nothing can open this SAM: wait outside it.
         None => vec![(f, radius(range + FIGHTER_WAIT_KM))],
     }
+}
+
+/// Writes UAV `i`'s action toward `goal` (near SAM `c`) into `action`.
+fn fly(sc: &Scenario, st: &State, i: usize, c: usize, goal: &Goal, action: &mut [f32]) {
+    let (heading, speed) = steer(sc, st, i, c, goal);
+    let a = action_for(sc, st, i, heading, speed);
+    action[2 * i] = a[0];
+    action[2 * i + 1] = a[1];
 }
 
 /// The heading and speed that fly UAV `i` toward `goal`, round every live ring it must

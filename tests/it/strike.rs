@@ -44,6 +44,14 @@ fn kinds(r: &StepResult) -> Vec<EventKind> {
     r.info.events.iter().map(|e| e.kind.clone()).collect()
 }
 
+/// The step's `sam_destroyed` events.
+fn destroyed(r: &StepResult) -> Vec<EventKind> {
+    kinds(r)
+        .into_iter()
+        .filter(|k| matches!(k, EventKind::SamDestroyed { .. }))
+        .collect()
+}
+
 /// Every UAV crawls east (the slowest speed: 50 m a step), so nobody's range changes
 /// what it covers.
 fn crawl(sc: &Scenario) -> Vec<f32> {
@@ -223,10 +231,7 @@ fn a_fighter_destroys_the_nearest_sam_in_reach_one_per_step() {
     // Crawling east keeps the two at one distance: the tie goes to SAM 0.
     let r = env.step(&crawl(&sc)).unwrap();
     assert_eq!(
-        kinds(&r)
-            .into_iter()
-            .filter(|k| matches!(k, EventKind::SamDestroyed { .. }))
-            .collect::<Vec<_>>(),
+        destroyed(&r),
         [EventKind::SamDestroyed { sam: 0, by_uav: 0 }]
     );
     assert_eq!(r.info.outcome, None);
@@ -277,10 +282,7 @@ fn weapons_run_out_and_a_sam_picked_twice_costs_one() {
     );
     let r = env.step(&crawl(&sc)).unwrap();
     assert_eq!(
-        kinds(&r)
-            .into_iter()
-            .filter(|k| matches!(k, EventKind::SamDestroyed { .. }))
-            .collect::<Vec<_>>(),
+        destroyed(&r),
         [EventKind::SamDestroyed { sam: 0, by_uav: 0 }]
     );
     let w: Vec<_> = env.state().uavs.iter().map(|u| u.weapons).collect();
