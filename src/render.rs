@@ -8,9 +8,11 @@
 
 use std::fmt::Write as _;
 
-use crate::planner::geometry::{destroyed_sams, event_position, flown_track, rings, RingKind};
+use crate::planner::geometry::{
+    destroyed_sams, event_position, flown_track, rings, strikes, RingKind,
+};
 use crate::planner::Plan;
-use crate::sim::{Mission, UavRole};
+use crate::sim::{Family, Mission, UavRole};
 
 const W: f64 = 720.0;
 const MARGIN: f64 = 50.0;
@@ -86,7 +88,7 @@ pub fn plan_svg(mission: &Mission, plan: &Plan, title: &str) -> String {
     draw_sams(&mut s, &f, mission, plan);
     draw_tracks(&mut s, &f, mission, plan);
     let events = draw_events(&mut s, &f, mission, plan);
-    legend(&mut s, mission, &events);
+    legend(&mut s, mission, plan, &events);
     s.push_str("</svg>\n");
     s
 }
@@ -107,6 +109,15 @@ fn grid(s: &mut String, f: &Frame) {
         s,
         r##"<defs><clipPath id="map-clip"><rect x="{MARGIN}" y="{MARGIN}" width="{side}" height="{side}"/></clipPath></defs>"##
     );
+    // 10 km squares on the paper's 100 km map; coarser on a package's larger one, so
+    // that the labels do not run together.
+    let step = if l <= 100.0 {
+        10.0
+    } else if l <= 250.0 {
+        20.0
+    } else {
+        50.0
+    };
     let mut g = 0.0;
     while g <= l + 1e-9 {
         let _ = writeln!(
@@ -129,7 +140,7 @@ fn grid(s: &mut String, f: &Frame) {
             f.x(0.0) - 6.0,
             f.y(g) + 4.0
         );
-        g += 10.0;
+        g += step;
     }
     let _ = writeln!(
         s,
@@ -164,13 +175,19 @@ fn draw_rings(s: &mut String, f: &Frame, mission: &Mission, plan: &Plan) {
 /// SAM sites, black once destroyed.
 fn draw_sams(s: &mut String, f: &Frame, mission: &Mission, plan: &Plan) {
     let destroyed = destroyed_sams(plan);
+    let many = mission.scenario().family == Family::Strike;
     for (j, p) in mission.situation().sams.iter().enumerate() {
         let dead = destroyed.contains(&j);
         let fill = if dead { "black" } else { "#d62728" };
         let (cx, cy) = (f.x(p[0]), f.y(p[1]));
+        let name = if many {
+            format!("SAM {j}")
+        } else {
+            "SAM".to_string()
+        };
         let _ = writeln!(
             s,
-            r##"<polygon class="sam" data-sam="{j}" data-destroyed="{dead}" points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="{fill}"/><text x="{:.1}" y="{:.1}" fill="{fill}">SAM</text>"##,
+            r##"<polygon class="sam" data-sam="{j}" data-destroyed="{dead}" points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="{fill}"/><text x="{:.1}" y="{:.1}" fill="{fill}">{name}</text>"##,
             cx,
             cy - 9.0,
             cx - 8.0,
@@ -185,8 +202,10 @@ fn draw_sams(s: &mut String, f: &Frame, mission: &Mission, plan: &Plan) {
 
 /// Tracks, starts and ends.
 fn draw_tracks(s: &mut String, f: &Frame, mission: &Mission, plan: &Plan) {
-    for (i, (track, spec)) in plan.tracks.iter().zip(&mission.scenario().uavs).enumerate() {
+    let sc = mission.scenario();
+    for (i, (track, spec)) in plan.tracks.iter().zip(&sc.uavs).enumerate() {
         let c = colour(spec.role);
+        let name = sc.unit_name(i);
         let pts: Vec<String> = flown_track(mission, plan, i)
             .iter()
             .map(|p| format!("{:.1},{:.1}", f.x(p[0]), f.y(p[1])))
@@ -205,7 +224,7 @@ fn draw_tracks(s: &mut String, f: &Frame, mission: &Mission, plan: &Plan) {
             f.y(start[1]),
             f.x(start[0]) + 7.0,
             f.y(start[1]) + 14.0,
-            spec.role.as_str()
+            name
         );
         let end = *track.last().unwrap_or(&start);
         let _ = writeln!(
@@ -233,13 +252,18 @@ fn draw_events(s: &mut String, f: &Frame, mission: &Mission, plan: &Plan) -> Vec
             f.y(p[1]) - 9.0,
             e.time_s
         );
-        legend.push(format!("t = {:>5.0} s  {label}", e.time_s));
+        let line = if mission.scenario().family == Family::Strike {
+            e.kind.label(mission.scenario())
+        } else {
+            label.to_string()
+        };
+        legend.push(format!("t = {:>5.0} s  {line}", e.time_s));
     }
     legend
 }
 
 /// The legend: tracks, rings, then the events' times.
-fn legend(s: &mut String, mission: &Mission, events: &[String]) {
+fn legend(s: &mut String, mission: &Mission, plan: &Plan, events: &[String]) {
     let scenario = mission.scenario();
     let lx = W + 5.0;
     let mut ly = MARGIN + 10.0;
@@ -254,6 +278,10 @@ fn legend(s: &mut String, mission: &Mission, events: &[String]) {
         );
         ly += 18.0;
     };
+    if scenario.family == Family::Strike {
+        package_legend(s, mission, plan, events, lx, ly);
+        return;
+    }
     for spec in &scenario.uavs {
         item(
             s,
@@ -291,6 +319,73 @@ fn legend(s: &mut String, mission: &Mission, events: &[String]) {
             esc(t)
         );
         ly += 16.0;
+    }
+}
+
+/// A package's legend: one line per role (its units' indices), the rings, which
+/// fighter struck which SAM (the allocation as flown), then as many events as fit.
+fn package_legend(
+    s: &mut String,
+    mission: &Mission,
+    plan: &Plan,
+    events: &[String],
+    lx: f64,
+    mut ly: f64,
+) {
+    let sc = mission.scenario();
+    let line = |s: &mut String, colour: &str, dash: &str, text: &str, ly: &mut f64| {
+        let _ = writeln!(
+            s,
+            r##"<line x1="{lx}" x2="{}" y1="{ly}" y2="{ly}" stroke="{colour}" stroke-width="2" stroke-dasharray="{dash}"/><text x="{}" y="{}" font-size="11">{}</text>"##,
+            lx + 24.0,
+            lx + 30.0,
+            *ly + 4.0,
+            esc(text)
+        );
+        *ly += 16.0;
+    };
+    for role in [UavRole::Fighter, UavRole::Jammer, UavRole::Decoy] {
+        let units: Vec<String> = (0..sc.uavs.len())
+            .filter(|&i| sc.uavs[i].role == role)
+            .map(|i| i.to_string())
+            .collect();
+        if !units.is_empty() {
+            let text = format!("{}s (uav {})", role.as_str(), units.join(", "));
+            line(s, colour(role), "", &text, &mut ly);
+        }
+    }
+    line(s, "#d62728", "6 4", "SAM range", &mut ly);
+    line(s, "#ff7f0e", "3 3", "SAM range, jammed", &mut ly);
+    ly += 6.0;
+    let text = |s: &mut String, t: &str, ly: &mut f64| {
+        let _ = writeln!(
+            s,
+            r##"<text class="legend-line" x="{lx}" y="{ly}" font-size="10">{}</text>"##,
+            esc(t)
+        );
+        *ly += 14.0;
+    };
+    text(s, "strikes (the allocation flown):", &mut ly);
+    for k in strikes(plan) {
+        text(
+            s,
+            &format!(
+                "  SAM {} ← {} at {:.0} s",
+                k.sam,
+                sc.unit_name(k.uav),
+                k.time_s
+            ),
+            &mut ly,
+        );
+    }
+    ly += 6.0;
+    let room = ((W - 10.0 - ly) / 14.0).max(0.0) as usize;
+    for (k, t) in events.iter().enumerate() {
+        if k + 1 == room && events.len() > room {
+            text(s, &format!("… {} more events", events.len() - k), &mut ly);
+            break;
+        }
+        text(s, t, &mut ly);
     }
 }
 

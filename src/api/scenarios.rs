@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::plan::PositionKm;
-use crate::sim::Scenario;
+use crate::sim::package::PackageLimits;
+use crate::sim::{Family, Scenario};
 
 /// A UAV of a scenario, as `GET /scenarios` describes it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -48,7 +49,7 @@ pub struct FlightLimitsInfo {
 /// A scenario the service plans, with the units a situation must place.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({
-    "name": "fighter-jammer", "model": "fighter-jammer", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000, "reengage_s": 40.0,
+    "name": "fighter-jammer", "model": "fighter-jammer", "family": "paper", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000, "reengage_s": 40.0,
     "uavs": [{"role": "fighter", "max_speed_mps": 250.0, "range_km": 30.0, "nominal_start": {"x_km": 40.0, "y_km": 40.0}},
              {"role": "jammer", "max_speed_mps": 250.0, "range_km": 50.0, "nominal_start": {"x_km": 30.0, "y_km": 30.0}}],
     "sams": [{"range_km": 40.0, "jammed_range_km": 25.0, "nominal_pos": {"x_km": 80.0, "y_km": 80.0}}]
@@ -71,14 +72,41 @@ pub struct ScenarioInfo {
     pub flight: Option<FlightLimitsInfo>,
     /// UAVs, in the order `situation.uavs` takes them.
     pub uavs: Vec<UavInfo>,
-    /// SAM sites, in the order `situation.sams` takes them.
+    /// SAM sites, in the order `situation.sams` takes them (in the `strike` family,
+    /// a nominal package: a request lists its own).
     pub sams: Vec<SamInfo>,
+    /// `paper` (fixed units: one fighter, one partner, one SAM) or `strike` (a package
+    /// the request lists, each unit with its `role`).
+    pub family: String,
+    /// In the `strike` family: the largest package planned, and the map sides a
+    /// request may ask for. A request past a limit is refused with a 422 that names it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<PackageLimitsInfo>,
+}
+
+/// The `strike` family's limits on a request.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct PackageLimitsInfo {
+    /// Fighters, 1 to this many.
+    pub fighters: usize,
+    /// Jammers, 0 to this many.
+    pub jammers: usize,
+    /// Decoys, 0 to this many.
+    pub decoys: usize,
+    /// SAMs, 1 to this many.
+    pub sams: usize,
+    /// Smallest `map_size_km`.
+    pub min_map_size_km: f64,
+    /// Largest `map_size_km`.
+    pub max_map_size_km: f64,
+    /// Most weapons a fighter may carry.
+    pub max_weapons: u32,
 }
 
 /// `GET /scenarios`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[schema(example = json!({"scenarios": [{
-    "name": "fighter-decoy-fixed-wing", "model": "fighter-decoy-fixed-wing", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000, "reengage_s": 40.0,
+    "name": "fighter-decoy-fixed-wing", "model": "fighter-decoy-fixed-wing", "family": "paper", "map_size_km": 100.0, "dt_s": 4.0, "max_steps": 1000, "reengage_s": 40.0,
     "flight": {"max_bank_deg": 60.0, "min_speed_mps": 80.0, "max_accel_mps2": 5.0, "start_speed_mps": 150.0},
     "uavs": [{"role": "fighter", "max_speed_mps": 250.0, "range_km": 20.0, "nominal_start": {"x_km": 40.0, "y_km": 40.0}},
              {"role": "decoy", "max_speed_mps": 250.0, "range_km": 0.0, "nominal_start": {"x_km": 30.0, "y_km": 30.0}}],
@@ -90,9 +118,20 @@ pub struct ScenarioList {
 }
 
 impl ScenarioInfo {
-    /// Describes a scenario served by `model`.
-    pub fn new(s: &Scenario, model: &str) -> ScenarioInfo {
+    /// Describes a scenario served by `model`, with the package `limits` it plans.
+    pub fn new(s: &Scenario, model: &str, limits: &PackageLimits) -> ScenarioInfo {
+        use super::plan::mission_scenario::{MAX_MAP_KM, MAX_WEAPONS, MIN_MAP_KM};
         ScenarioInfo {
+            family: s.family.as_str().to_string(),
+            limits: (s.family == Family::Strike).then_some(PackageLimitsInfo {
+                fighters: limits.fighters,
+                jammers: limits.jammers,
+                decoys: limits.decoys,
+                sams: limits.sams,
+                min_map_size_km: MIN_MAP_KM,
+                max_map_size_km: MAX_MAP_KM,
+                max_weapons: MAX_WEAPONS,
+            }),
             name: s.name.clone(),
             model: model.to_string(),
             map_size_km: s.map_size_km,

@@ -181,9 +181,9 @@ pub fn run(args: SimulateArgs) -> Result<()> {
 
 /// The `POST /plan` request the flags stand for.
 fn request(args: &SimulateArgs, scenario: &Scenario) -> Result<PlanRequest> {
-    let mut request = PlanRequest::for_situation(&scenario.name, &Situation::nominal(scenario));
+    let mut request = PlanRequest::for_situation(scenario, &Situation::nominal(scenario));
     match &args.state {
-        None => request.situation = Some(SituationDto::from(&situation(args, scenario)?)),
+        None => request.situation = Some(SituationDto::of(scenario, &situation(args, scenario)?)),
         Some(path) => {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("reading {}", path.display()))?;

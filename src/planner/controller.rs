@@ -37,7 +37,11 @@ impl Controller for Scripted {
 
 impl Controller for ActorCritic {
     fn act(&self, _env: &Env, obs: &[f32]) -> Result<Vec<f32>, PlanError> {
-        Ok(self.forward_one(obs).0)
+        if obs.len() == self.obs_dim {
+            return Ok(self.forward_one(obs).0);
+        }
+        // One row per UAV (the `unit` layout): the same network on every row.
+        Ok(self.forward(obs).action)
     }
 }
 

@@ -197,6 +197,37 @@ pub fn destroyed_sams(plan: &Plan) -> Vec<usize> {
         .collect()
 }
 
+/// One SAM struck: which, by which fighter, when. A plan's strikes are the allocation
+/// as flown (which fighter took which SAM), in the order they fell; the answer's
+/// `strikes`, the picture's legend and the page list them alike.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Strike {
+    /// The SAM's index.
+    pub sam: usize,
+    /// The fighter's index.
+    pub uav: usize,
+    /// Plan step it fell at.
+    pub step: u32,
+    /// Mission time it fell at, s.
+    pub time_s: f64,
+}
+
+/// The plan's strikes, in the order they fell.
+pub fn strikes(plan: &Plan) -> Vec<Strike> {
+    plan.events
+        .iter()
+        .filter_map(|e| match e.kind {
+            EventKind::SamDestroyed { sam, by_uav } => Some(Strike {
+                sam,
+                uav: by_uav,
+                step: e.step,
+                time_s: e.time_s,
+            }),
+            _ => None,
+        })
+        .collect()
+}
+
 /// A turn point for a controller: fly from the previous waypoint to this one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Waypoint {

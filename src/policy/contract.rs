@@ -4,7 +4,9 @@
 //! Graph: input `obs` float32 `[N, obs_dim]` (dynamic `N`); outputs `action` float32
 //! `[N, act_dim]` (the deterministic action in [-1, 1], heading then speed per UAV in
 //! scenario order) and `value` float32 `[N, 1]`. Observation normalisation is inside
-//! the graph, so the planner feeds raw observations.
+//! the graph, so the planner feeds raw observations. Under a layout with one row per UAV
+//! (`unit`), a row is one UAV's observation and its action that UAV's heading and speed:
+//! `N` is environments × UAVs, and one model flies a package of any size.
 
 use std::collections::BTreeMap;
 
@@ -61,6 +63,15 @@ pub mod keys {
 /// the bearing to the nearest live SAM; see [`crate::sim::action`]).
 pub fn action_layout(scenario: &Scenario) -> String {
     let frame = scenario.action_frame;
+    if scenario.policy_rows() > 1 {
+        // One row per UAV, whatever its role: the same two values for every row.
+        return format!(
+            "{}:uav.{},uav.{}",
+            frame.layout_version(),
+            frame.heading_name(),
+            frame.speed_name()
+        );
+    }
     let parts: Vec<String> = scenario
         .uavs
         .iter()
@@ -181,8 +192,8 @@ impl PolicyMeta {
             model_version: "1".to_string(),
             scenario: scenario.name.clone(),
             obs_layout: scenario.observation,
-            obs_dim: scenario.obs_dim(),
-            act_dim: scenario.act_dim(),
+            obs_dim: scenario.policy_obs_dim(),
+            act_dim: scenario.policy_act_dim(),
             action_layout: action_layout(scenario),
             algorithm: algorithm.to_string(),
             train_seed: 0,
@@ -325,11 +336,11 @@ impl PolicyMeta {
             layout: self.obs_layout.name().to_string(),
             scenario: self.scenario.clone(),
         };
-        if self.obs_dim != sc.obs_dim() {
-            return Err(mismatch("sead.obs_dim", self.obs_dim, sc.obs_dim()));
+        if self.obs_dim != sc.policy_obs_dim() {
+            return Err(mismatch("sead.obs_dim", self.obs_dim, sc.policy_obs_dim()));
         }
-        if self.act_dim != sc.act_dim() {
-            return Err(mismatch("sead.act_dim", self.act_dim, sc.act_dim()));
+        if self.act_dim != sc.policy_act_dim() {
+            return Err(mismatch("sead.act_dim", self.act_dim, sc.policy_act_dim()));
         }
         let expected = action_layout(&sc);
         if self.action_layout != expected {

@@ -281,6 +281,7 @@ impl Application {
             iterations: cfg.max_search_iterations.max(1),
             samples: cfg.max_uncertainty_samples.max(1),
             search_steps: (cfg.max_search_steps > 0).then_some(cfg.max_search_steps),
+            package: crate::sim::package::STRIKE_LIMITS,
         };
         let work_capacity = work_capacity(&cfg, &limits, workers);
         tracing::info!(

@@ -312,7 +312,7 @@ impl EventKind {
     /// `SAM 0 fires at fighter`, `fighter lost to SAM 0`, `SAM 0 destroyed by the
     /// fighter`, … The answer carries it (`label`), so front ends need not retype it.
     pub fn label(&self, scenario: &Scenario) -> String {
-        let role = |uav: usize| scenario.uavs[uav].role.as_str();
+        let role = |uav: usize| scenario.unit_name(uav);
         match *self {
             EventKind::JammingOn { sam } => format!("jamming on (SAM {sam})"),
             EventKind::JammingOff { sam } => format!("jamming off (SAM {sam})"),

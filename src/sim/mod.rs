@@ -36,6 +36,7 @@ pub mod sequential;
 pub mod situation;
 pub mod state;
 pub mod tactic;
+pub mod unit_obs;
 pub mod vec_env;
 
 pub use action::{map_action, ActionFrame, Command};

@@ -20,6 +20,10 @@
 //!   nearest live SAM, its speed/max speed, and the distance to the map's edge straight
 //!   ahead along that heading/L (how long it may hold it). Meant for the `turn` action
 //!   frame, whose outputs change that heading and speed.
+//! * `unit` v1 — one row per UAV, the same features for every UAV of every package
+//!   ([`super::unit_obs`]): a model takes rows (`obs [N, row]`, `N` = environments ×
+//!   UAVs) and answers one heading and speed per row, so one network flies a `strike`
+//!   package of any size.
 
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +31,7 @@ use nalgebra::Vector2;
 
 use super::scenario::Scenario;
 use super::state::State;
+use super::unit_obs::{self, UNIT_ROW};
 
 /// A named observation layout.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -40,6 +45,8 @@ pub enum ObsLayout {
     Ego,
     /// `ego` plus each UAV's current heading (relative to its SAM) and speed.
     EgoFlight,
+    /// One row per UAV, entities as sorted tokens: any package size.
+    Unit,
 }
 
 impl ObsLayout {
@@ -50,6 +57,7 @@ impl ObsLayout {
             ObsLayout::Markov => "markov",
             ObsLayout::Ego => "ego",
             ObsLayout::EgoFlight => "ego_flight",
+            ObsLayout::Unit => "unit",
         }
     }
 
@@ -65,6 +73,7 @@ impl ObsLayout {
             "markov" => ObsLayout::Markov,
             "ego" => ObsLayout::Ego,
             "ego_flight" => ObsLayout::EgoFlight,
+            "unit" => ObsLayout::Unit,
             _ => return None,
         };
         (layout.version() == version).then_some(layout)
@@ -78,6 +87,16 @@ impl ObsLayout {
             ObsLayout::Markov => nu * (2 + 3 * ns + 2) + ns * 8,
             ObsLayout::Ego => nu * (3 + 4 + 2 * (nu - 1)) + ns * 6,
             ObsLayout::EgoFlight => nu * (3 + 4 + 2 * (nu - 1) + 4) + ns * 6,
+            ObsLayout::Unit => nu * UNIT_ROW,
+        }
+    }
+
+    /// Rows of one observation the policy takes one at a time: one per UAV under
+    /// `unit`, else one (the whole observation is the row).
+    pub fn rows(self, scenario: &Scenario) -> usize {
+        match self {
+            ObsLayout::Unit => scenario.uavs.len(),
+            _ => 1,
         }
     }
 
@@ -144,6 +163,12 @@ impl ObsLayout {
                 }
                 for j in 0..scenario.sams.len() {
                     sam_names(&mut names, j, false);
+                }
+            }
+            ObsLayout::Unit => {
+                let row = unit_obs::row_names();
+                for i in 0..scenario.uavs.len() {
+                    names.extend(row.iter().map(|f| format!("{}_{f}", uav(i))));
                 }
             }
         }
@@ -237,6 +262,7 @@ impl ObsLayout {
                 }
                 sam_features(scenario, state, false, &mut put);
             }
+            ObsLayout::Unit => unit_obs::write(scenario, state, out),
         }
     }
 }

@@ -22,7 +22,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::events::Outcome;
-use super::scenario::{Scenario, UavRole};
+use super::scenario::{Family, Scenario, UavRole};
 use super::state::State;
 
 /// Which reward function the environment pays.
@@ -70,10 +70,19 @@ pub fn engagement_ring(
 /// Width of the staging ring just outside a SAM's range, km.
 pub const STAGING_WIDTH_KM: f64 = 2.0;
 
-/// Whether every live fighter is within its staging ring of SAM `sam` (or closer).
+/// Whether every live fighter is within its staging ring of SAM `sam` (or closer). In
+/// the `strike` family: every live fighter whose nearest live SAM is `sam`, and there
+/// is one (the others are some other SAM's).
 pub fn fighters_staged(scenario: &Scenario, state: &State, sam: usize) -> bool {
     let s = &state.sams[sam];
     let limit = scenario.sams[sam].range_km + STAGING_WIDTH_KM + 0.5;
+    if scenario.family == Family::Strike {
+        let mut mine = state
+            .live_units(scenario, UavRole::Fighter)
+            .filter(|(u, _)| state.nearest_live_sam(u.pos).map(|n| n.0) == Some(sam))
+            .peekable();
+        return mine.peek().is_some() && mine.all(|(u, _)| (u.pos - s.pos).norm() <= limit);
+    }
     state
         .uavs
         .iter()
@@ -118,6 +127,9 @@ pub fn shaping_ring(scenario: &Scenario, state: &State, uav: usize, sam: usize) 
 /// with decoys, for every live SAM whose fighters are all staged. Zero once no SAM
 /// lives.
 pub fn potential(scenario: &Scenario, state: &State) -> f64 {
+    if scenario.family == Family::Strike {
+        return strike_potential(scenario, state);
+    }
     let l = scenario.map_size_km;
     let mut phi = 0.0;
     let has_decoy = scenario.uavs.iter().any(|u| u.role == UavRole::Decoy);
@@ -143,6 +155,44 @@ pub fn potential(scenario: &Scenario, state: &State) -> f64 {
     }
     phi
 }
+
+/// Φ of the `strike` family: [`potential`]'s terms averaged (the distances over the
+/// live UAVs, the phase bonuses over the SAMs) so that Φ stays within about ±1 whatever
+/// the package's size, plus [`KILL_BONUS`] / SAMs for every destroyed SAM: striking a
+/// SAM raises Φ more than the UAVs that turn to the next, farther one lower it.
+pub fn strike_potential(scenario: &Scenario, state: &State) -> f64 {
+    let l = scenario.map_size_km;
+    let ns = state.sams.len().max(1) as f64;
+    let has_decoy = scenario.uavs.iter().any(|u| u.role == UavRole::Decoy);
+    let mut phi = 0.0;
+    for (j, s) in state.sams.iter().enumerate() {
+        if !s.alive {
+            phi += KILL_BONUS / ns;
+            continue;
+        }
+        if s.jammed || s.cooldown > 0 {
+            phi += PHASE_BONUS / ns;
+        }
+        if has_decoy && fighters_staged(scenario, state, j) {
+            phi += PHASE_BONUS / ns;
+        }
+    }
+    let (mut dist, mut live) = (0.0, 0usize);
+    for (i, u) in state.uavs.iter().enumerate() {
+        if !u.alive {
+            continue;
+        }
+        if let Some((j, d)) = state.nearest_live_sam(u.pos) {
+            let (lo, hi) = shaping_ring(scenario, state, i, j);
+            dist += ring_distance(d, lo, hi) / l;
+            live += 1;
+        }
+    }
+    phi - dist / live.max(1) as f64
+}
+
+/// What striking every SAM of a `strike` mission adds to Φ, in all.
+pub const KILL_BONUS: f64 = 1.0;
 
 /// The reward of one transition. `phi_old` / `phi_new` are the potentials before and
 /// after.

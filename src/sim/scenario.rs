@@ -196,7 +196,7 @@ pub const FIXED_WING_SUFFIX: &str = "-fixed-wing";
 pub const DEFAULT_MAX_SPEED_MPS: f64 = 250.0;
 
 impl Scenario {
-    fn base(name: &str, uavs: Vec<UavSpec>, sams: Vec<SamSpec>) -> Scenario {
+    pub(super) fn base(name: &str, uavs: Vec<UavSpec>, sams: Vec<SamSpec>) -> Scenario {
         Scenario {
             name: name.to_string(),
             map_size_km: 100.0,
@@ -220,13 +220,16 @@ impl Scenario {
 
     /// The fixed-wing variant of `self`: the same units and SAMs under
     /// [`FlightLimits::jet_uav`], with the `turn` action frame and the `ego_flight`
-    /// observation, and randomised starts kept 8 km outside every SAM's range (so that a
-    /// UAV starting toward a SAM at the start speed can always turn away).
+    /// observation (the `unit` layout stays: its rows already see heading and speed),
+    /// and randomised starts kept 8 km outside every SAM's range (so that a UAV starting
+    /// toward a SAM at the start speed can always turn away).
     pub fn fixed_wing(mut self) -> Scenario {
         self.name = format!("{}{FIXED_WING_SUFFIX}", self.name);
         self.flight = Some(FlightLimits::jet_uav());
         self.action_frame = ActionFrame::Turn;
-        self.observation = ObsLayout::EgoFlight;
+        if self.observation != ObsLayout::Unit {
+            self.observation = ObsLayout::EgoFlight;
+        }
         self.start_margin_km = self.start_margin_km.max(8.0);
         self
     }
@@ -291,69 +294,6 @@ impl Scenario {
         )
     }
 
-    /// A `strike` package with the family's defaults (sead-model.md): fighters
-    /// (attack 30 km), jammers (jam 50 km) and decoys at 250 m/s against SAMs of 40 km
-    /// (25 km jammed, 40 s re-engagement) on a map of side `map_km` (the family's
-    /// default: [`STRIKE_MAP_KM`]). Nominal starts: the UAVs spread north–south in the
-    /// west third (fighters at 20 % of the side, decoys at 17.5 %, jammers at 15 %), the
-    /// SAMs in the east half, in two columns once there are more than four (at least
-    /// 50 km apart up to eight SAMs on the default map; nine or ten share columns at
-    /// 40 km).
-    pub fn strike(p: Package, map_km: f64) -> Scenario {
-        let l = map_km;
-        let spread = |k: usize, n: usize| l * (k as f64 + 1.0) / (n as f64 + 1.0);
-        let uav = |role, range_km, x: f64, k, n| UavSpec {
-            role,
-            max_speed_mps: DEFAULT_MAX_SPEED_MPS,
-            range_km,
-            nominal_start: [x * l, spread(k, n)],
-            weapons: None,
-        };
-        let mut uavs = Vec::with_capacity(p.uavs());
-        uavs.extend(
-            (0..p.fighters).map(|k| uav(UavRole::Fighter, STRIKE_ATTACK_KM, 0.2, k, p.fighters)),
-        );
-        uavs.extend(
-            (0..p.jammers).map(|k| uav(UavRole::Jammer, STRIKE_JAM_KM, 0.15, k, p.jammers)),
-        );
-        uavs.extend((0..p.decoys).map(|k| uav(UavRole::Decoy, 0.0, 0.175, k, p.decoys)));
-        // One column at 70 % of the side, or two (57.5 % and 87.5 %) once there are more
-        // than four; rows evenly spread, so up to ten keep the random starts' spacing.
-        let columns = if p.sams > 4 { 2 } else { 1 };
-        let sams = (0..p.sams)
-            .map(|j| {
-                let (c, k) = (j % columns, j / columns);
-                let x = if columns == 1 { 0.7 } else { [0.575, 0.875][c] };
-                let n = (p.sams + columns - 1 - c) / columns; // SAMs in column c
-                SamSpec {
-                    range_km: STRIKE_SAM_KM,
-                    jammed_range_km: STRIKE_SAM_JAMMED_KM,
-                    nominal_pos: [x * l, l * (k as f64 + 0.5) / n as f64],
-                    reengage_steps: None,
-                }
-            })
-            .collect();
-        let mut sc = Scenario::base("strike", uavs, sams);
-        sc.family = Family::Strike;
-        sc.map_size_km = l;
-        sc.max_steps = STRIKE_MAX_STEPS;
-        sc.start_margin_km = STRIKE_START_MARGIN_KM;
-        sc.observation = ObsLayout::Ego;
-        sc.action_frame = ActionFrame::SamRelative;
-        sc
-    }
-
-    /// The package's make-up.
-    pub fn package(&self) -> Package {
-        let n = |r| self.uavs.iter().filter(|u| u.role == r).count();
-        Package {
-            fighters: n(UavRole::Fighter),
-            jammers: n(UavRole::Jammer),
-            decoys: n(UavRole::Decoy),
-            sams: self.sams.len(),
-        }
-    }
-
     /// Steps SAM `j` stays busy after firing: its own re-engagement, else the
     /// scenario's.
     pub fn reengage_steps_of(&self, j: usize) -> u32 {
@@ -383,6 +323,33 @@ impl Scenario {
     /// Length of the observation vector under this scenario's layout.
     pub fn obs_dim(&self) -> usize {
         self.observation.dim(self)
+    }
+
+    /// Rows the policy takes one at a time per observation (one per UAV under the
+    /// `unit` layout, else 1).
+    pub fn policy_rows(&self) -> usize {
+        self.observation.rows(self)
+    }
+
+    /// Length of one row the policy takes: what a model's `obs_dim` must be.
+    pub fn policy_obs_dim(&self) -> usize {
+        self.obs_dim() / self.policy_rows()
+    }
+
+    /// Length of one row the policy answers: what a model's `act_dim` must be.
+    pub fn policy_act_dim(&self) -> usize {
+        self.act_dim() / self.policy_rows()
+    }
+
+    /// UAV `i`'s name in captions, legends and labels: its role in the paper's
+    /// scenarios (one of each), its role and index in a `strike` package (`fighter 0`,
+    /// `jammer 3`: the index is the `uav` of the answer's fields).
+    pub fn unit_name(&self, i: usize) -> String {
+        let role = self.uavs[i].role.as_str();
+        match self.family {
+            Family::Paper => role.to_string(),
+            Family::Strike => format!("{role} {i}"),
+        }
     }
 
     /// Whether any UAV of this scenario jams.

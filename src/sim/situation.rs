@@ -131,6 +131,9 @@ pub struct UavNow {
     pub speed_mps: f64,
     /// Not destroyed.
     pub alive: bool,
+    /// A fighter's weapons left (`None`: unlimited).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weapons: Option<u32>,
 }
 
 /// One SAM of a mission under way.
@@ -157,6 +160,7 @@ impl Underway {
                     heading_rad: u.last_command.heading_rad,
                     speed_mps: u.last_command.speed_mps,
                     alive: u.alive,
+                    weapons: u.weapons,
                 })
                 .collect(),
             sams: state
@@ -302,8 +306,7 @@ impl Underway {
                     pos: u.pos.into(),
                     alive: u.alive,
                     left_map: false,
-                    // Re-planning a package with weapons is for the strike request.
-                    weapons: None,
+                    weapons: u.weapons,
                     last_command: Command {
                         // A heading already in (−π, π] is taken as it is, bit for bit.
                         heading_rad: if u.heading_rad > -std::f64::consts::PI

@@ -50,6 +50,12 @@ pub fn tape_values(net: &ActorCritic, tape: &Tape) -> Vec<f32> {
 
 /// Runs `num_steps` steps of every environment with actions sampled from `net`.
 /// `obs` holds the current observations and is advanced.
+///
+/// Under a layout with one row per UAV (`unit`), every UAV's row is a sample of its
+/// own: the transitions hold `environments × UAVs` rows, each paid its package's
+/// reward and ending with its package's episode, and each row's value is the package's
+/// return seen from that UAV (a critic per row whose inputs include the package's
+/// state, as MAPPO's agent-specific global state).
 pub fn collect(
     net: &ActorCritic,
     venv: &mut VecEnv,
@@ -57,14 +63,21 @@ pub fn collect(
     num_steps: usize,
     rng: &mut Rng,
 ) -> Transitions {
-    let n = venv.len();
-    let (d, a_dim) = (venv.obs_dim(), venv.act_dim());
+    let (d, a_dim) = (net.obs_dim, net.act_dim);
+    let rows = venv.obs_dim() / d.max(1);
+    debug_assert_eq!(rows * a_dim, venv.act_dim());
+    let n = venv.len() * rows;
     let mut r = Transitions {
         num_envs: n,
         num_steps,
         ..Transitions::default()
     };
     let std: Vec<f32> = net.log_std.iter().map(|l| l.exp()).collect();
+    let per_row = |v: &[f32]| {
+        v.iter()
+            .flat_map(|&x| std::iter::repeat_n(x, rows))
+            .collect::<Vec<_>>()
+    };
     for _ in 0..num_steps {
         let tape = forward(net, obs);
         let values = tape_values(net, &tape);
@@ -83,9 +96,14 @@ pub fn collect(
         r.obs.extend_from_slice(obs);
         r.actions.extend_from_slice(&actions);
         r.values.extend_from_slice(&values);
-        r.rewards.extend_from_slice(&step.rewards);
-        r.terminated.extend_from_slice(&step.terminated);
-        r.truncated.extend_from_slice(&step.truncated);
+        r.rewards.extend(per_row(&step.rewards));
+        let flags = |v: &[bool]| {
+            v.iter()
+                .flat_map(|&x| std::iter::repeat_n(x, rows))
+                .collect::<Vec<_>>()
+        };
+        r.terminated.extend(flags(&step.terminated));
+        r.truncated.extend(flags(&step.truncated));
         let finals: Vec<(usize, &Vec<f32>)> = step
             .final_obs
             .iter()
@@ -95,9 +113,9 @@ pub fn collect(
         let mut boot = vec![0.0f32; n];
         if !finals.is_empty() {
             let flat: Vec<f32> = finals.iter().flat_map(|(_, o)| o.iter().copied()).collect();
-            let vt = forward(net, &flat);
-            for ((e, _), v) in finals.iter().zip(tape_values(net, &vt)) {
-                boot[*e] = v;
+            let vt = tape_values(net, &forward(net, &flat));
+            for ((e, _), v) in finals.iter().zip(vt.chunks_exact(rows)) {
+                boot[e * rows..(e + 1) * rows].copy_from_slice(v);
             }
         }
         r.bootstrap.extend_from_slice(&boot);

@@ -123,6 +123,13 @@ pub struct TrainConfig {
     pub algorithm: Algorithm,
     /// Scenario name.
     pub scenario: String,
+    /// A `strike` scenario's package (default: the built-in 4v2): the stage of a
+    /// curriculum over package sizes, one network for all (the `unit` layout).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub package: Option<crate::sim::Package>,
+    /// A `strike` scenario's map side, km (default 200).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map_size_km: Option<f64>,
     /// Seed of everything random in the run (initialisation, starts, actions).
     pub seed: u64,
     /// Environment steps to train for.
@@ -262,6 +269,8 @@ impl Default for TrainConfig {
         TrainConfig {
             algorithm: Algorithm::Ppo,
             scenario: "fighter-jammer".into(),
+            package: None,
+            map_size_km: None,
             seed: 1,
             total_steps: 2_000_000,
             num_envs: 8,
@@ -462,6 +471,22 @@ pub fn base_scenario(cfg: &TrainConfig) -> anyhow::Result<crate::sim::Scenario> 
     use anyhow::Context;
     let mut sc = crate::sim::Scenario::by_name(&cfg.scenario)
         .with_context(|| format!("unknown scenario `{}`", cfg.scenario))?;
+    if cfg.package.is_some() || cfg.map_size_km.is_some() {
+        anyhow::ensure!(
+            sc.family == crate::sim::Family::Strike,
+            "package and map_size_km are for the strike family, not `{}`",
+            cfg.scenario
+        );
+        let mut p = crate::sim::Scenario::strike(
+            cfg.package.unwrap_or(crate::sim::Package::DEFAULT),
+            cfg.map_size_km
+                .unwrap_or(crate::sim::package::STRIKE_MAP_KM),
+        );
+        p.name = sc.name.clone();
+        p.flight = sc.flight;
+        p.start_margin_km = sc.start_margin_km;
+        sc = p;
+    }
     sc.reward = cfg.reward;
     sc.observation = cfg.observation;
     sc.action_frame = cfg.action_frame;

@@ -115,8 +115,8 @@ impl TrainerState {
             shared: cfg.tricks.shared_trunk,
         };
         let mut net = ActorCritic::new(
-            base.obs_dim(),
-            base.act_dim(),
+            base.policy_obs_dim(),
+            base.policy_act_dim(),
             &shape,
             cfg.tricks.orthogonal_init,
             &mut init_rng,
@@ -126,7 +126,7 @@ impl TrainerState {
         for b in net.mu_head.b.iter_mut().skip(1).step_by(2) {
             *b = cfg.init_speed;
         }
-        let mut obs_stats = RunningStats::new(base.obs_dim());
+        let mut obs_stats = RunningStats::new(base.policy_obs_dim());
         let mut ret_stats = RunningStats::new(1);
         net.log_std.iter_mut().for_each(|l| *l = cfg.init_log_std);
         if let Some(dir) = &cfg.init_from {

@@ -11,7 +11,8 @@
 //   7. a unit dropped inside the SAM's range gets the server's error message;
 //   8. a fixed-wing plan paused at the slider's time, the SAM moved, is re-planned from
 //      that mission state (POST /plan with `state`) and played back from there;
-//   9. screenshots go to docs/screenshots/.
+//   9. a 22v10 strike package plans with every unit drawn and the allocation listed;
+//  10. screenshots go to docs/screenshots/.
 import { chromium } from "playwright-core";
 import assert from "node:assert/strict";
 import { mkdirSync, readFileSync } from "node:fs";
@@ -58,6 +59,7 @@ try {
     const names = await page.$$eval("#scenario option", (os) => os.map((o) => o.value));
     assert.deepEqual(names.sort(), [
       "fighter-decoy", "fighter-decoy-fixed-wing", "fighter-jammer", "fighter-jammer-fixed-wing",
+      "strike",
     ]);
     await page.selectOption("#scenario", "fighter-jammer");
     assert.equal(await page.locator("#units tbody tr").count(), 3);
@@ -239,6 +241,40 @@ try {
     await slider.fill(await slider.getAttribute("max"));
     assert.equal(await page.$eval(".sam", (g) => g.dataset.destroyed), "true");
     await page.screenshot({ path: `${shots}/planning-page-replan.png` });
+  });
+
+  await step("a 22v10 strike package on a 300 km map: every unit planned, the allocation listed", async () => {
+    await page.selectOption("#scenario", "strike");
+    assert.equal(await page.isVisible("#package"), true);
+    assert.match(await page.textContent("#package-limits"), /1–10 fighters, 0–4 jammers, 0–8 decoys against 1–10 SAMs/);
+    await page.selectOption("#preset", "10,4,8,10,300");
+    assert.equal(await page.locator("#units tbody tr").count(), 32);
+    assert.equal(await page.inputValue("#map-size"), "300");
+    const [req] = await Promise.all([
+      page.waitForRequest((r) => r.url().endsWith("/plan") && r.method() === "POST"),
+      page.click("#plan"),
+    ]);
+    const body = JSON.parse(req.postData());
+    assert.equal(body.situation.uavs.length, 22);
+    assert.equal(body.situation.sams.length, 10);
+    assert.equal(body.situation.map_size_km, 300);
+    assert.deepEqual([...new Set(body.situation.uavs.map((u) => u.role))], ["fighter", "jammer", "decoy"]);
+    await page.waitForSelector("#outcome[data-status]", { timeout: 60000 });
+    assert.equal(await page.locator("#tracks polyline.track").count(), 22);
+    assert.equal(await page.locator(".sam").count(), 10);
+    assert.equal(await page.isVisible("#allocation"), true);
+    // Every strike listed names a fighter, and is a sam_destroyed event of the plan.
+    const strikes = await page.$$eval("#strikes li", (ls) => ls.map((l) => [l.dataset.sam, l.dataset.uav, l.textContent]));
+    const destroyed = await page.$$eval('#events li[data-kind="sam_destroyed"]', (ls) => ls.length);
+    assert.equal(strikes.length, destroyed);
+    for (const [, , text] of strikes) assert.match(text, /^SAM \d+ ← fighter \d+ at t = \d+/);
+    assert.match(await page.textContent("#legend"), /fighters.*jammers.*decoys/);
+    await page.screenshot({ path: `${shots}/planning-page-strike.png` });
+    // Units come and go: a SAM removed, a decoy added.
+    await page.click('#units button.remove[title="remove SAM 9"]');
+    await page.click('[data-add="decoy"]');
+    assert.equal(await page.locator("#units tbody tr").count(), 32);
+    assert.equal(await page.locator(".sam").count(), 9);
   });
 
   await step("no script errors and nothing fetched from outside the server", async () => {

@@ -349,7 +349,7 @@ async fn the_named_baselines_are_served_beside_the_defaults_on_request() {
         spawn_app_with(|c| c.models = vec![models_dir(), models_dir().join("baselines")]).await;
     let v: Value = app.get("/models").await.json().await.unwrap();
     let models = v["models"].as_array().unwrap();
-    assert_eq!(models.len(), 8, "{v}");
+    assert_eq!(models.len(), 9, "{v}");
     for (name, algorithm) in [
         ("fighter-jammer-clone", "ppo+bc"),
         ("fighter-decoy-clone", "ppo+bc"),
@@ -378,7 +378,8 @@ async fn the_named_baselines_are_served_beside_the_defaults_on_request() {
         assert_eq!(m["algorithm"], "ppo+improve", "{m}");
     }
     let only: Value = spawn_app().await.get("/models").await.json().await.unwrap();
-    assert_eq!(only["models"].as_array().unwrap().len(), 4, "{only}");
+    // The paper's four and the strike family's.
+    assert_eq!(only["models"].as_array().unwrap().len(), 5, "{only}");
 }
 
 #[tokio::test]
@@ -689,7 +690,8 @@ async fn scenarios_and_the_planning_page() {
             "fighter-decoy",
             "fighter-decoy-fixed-wing",
             "fighter-jammer",
-            "fighter-jammer-fixed-wing"
+            "fighter-jammer-fixed-wing",
+            "strike"
         ]
     );
     let fj = &scenarios[2];

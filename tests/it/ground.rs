@@ -502,7 +502,7 @@ async fn ground_station_files_load_in_pymavlink_and_mavsdk() {
 /// The geofence a `.plan` must carry, from the GeoJSON answer of the same plan: an
 /// exclusion circle per SAM at its unjammed range (the GeoJSON's SAM point and range),
 /// inside the map's square; checked against the `.plan` here, returned for the readers.
-fn expected_fence(geo: &Value, doc: &Value) -> Value {
+pub fn expected_fence(geo: &Value, doc: &Value) -> Value {
     let features = geo["features"].as_array().unwrap();
     let sams: Vec<&Value> = features
         .iter()
@@ -543,7 +543,7 @@ fn expected_fence(geo: &Value, doc: &Value) -> Value {
 }
 
 /// The JSON (a plan, GeoJSON or a `.plan`) `POST path` answers with `body`.
-async fn answer(app: &crate::api::TestApp, path: &str, body: &Value) -> Value {
+pub async fn answer(app: &crate::api::TestApp, path: &str, body: &Value) -> Value {
     post_with(app, path, None, body).await.json().await.unwrap()
 }
 

@@ -481,8 +481,11 @@ async fn the_spec_says_what_the_server_accepts() {
     assert_eq!(required(&request[1]["oneOf"]), ["situation", "state"]);
     assert_eq!(required(&request[2]["anyOf"]), ["scenario", "model"]);
     let situation = &spec["components"]["schemas"]["SituationDto"]["properties"];
-    assert_eq!(situation["uavs"]["maxItems"], 2, "{situation}");
-    assert_eq!(situation["sams"]["maxItems"], 1, "{situation}");
+    // A strike package lists as many units as the limits `GET /scenarios` states allow.
+    assert_eq!(situation["uavs"]["minItems"], 1, "{situation}");
+    assert!(situation["uavs"].get("maxItems").is_none(), "{situation}");
+    assert_eq!(situation["sams"]["minItems"], 1, "{situation}");
+    assert!(situation.get("map_size_km").is_some(), "{situation}");
 }
 
 /// JSON Schema's `integer` is a number with no fraction, `383.0` included: the server

@@ -11,6 +11,7 @@ mod helpers;
 mod improve;
 mod learning;
 mod load;
+mod package;
 mod policy;
 mod render;
 mod search;

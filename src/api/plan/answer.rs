@@ -14,7 +14,9 @@ use crate::sim::Outcome;
 /// The version of the answer's schema. 2: every point in mission time is `t_s`
 /// (`decisions[].t_s`, `events[].t_s`, `start_t_s`; the request's `state.t_s`), a
 /// decision's clock time is `time`, events carry `caption`, `label` and `milestone`,
-/// outcomes a `caption`.
+/// outcomes a `caption`. Version 2 also carries `package` for the `strike` family: an
+/// optional addition (absent from every answer of the paper's scenarios, which stay
+/// byte for byte as they were), so readers of 2 keep reading.
 pub const PLAN_SCHEMA_VERSION: u32 = 2;
 
 /// A name from the vocabulary (a role, an outcome status, an event kind): borrowed
@@ -300,6 +302,11 @@ pub struct PlanResponse {
     /// The plan's estimated success probability under the request's uncertainty.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robustness: Option<RobustnessDto>,
+    /// In the `strike` family: the package as planned and its strikes (which fighter
+    /// struck which SAM, when). Absent for the paper's scenarios, whose answers are as
+    /// they were.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub package: Option<super::units::PackageDto>,
 }
 
 /// What planning by search did.

@@ -8,14 +8,16 @@
 //! name a plan the same way.
 
 use super::id::plan_id;
+use super::mission_scenario::{mission_scenario, Units};
 use super::place::origin_apart;
 use super::project::Placement;
-use super::request::{AltitudeDto, AnswerPart, PlanRequest, SituationDto};
+use super::request::{AltitudeDto, AnswerPart, PlanRequest};
 use crate::fields::FieldErrors;
 use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::robust::Uncertainty;
 use crate::planner::search::{Actions, Prior, SearchMode, SearchOptions};
 use crate::sim::clearance::{too_close, StepStart};
+use crate::sim::package::{PackageLimits, STRIKE_LIMITS};
 use crate::sim::scenario::MAX_CLEARANCE_KM;
 use crate::sim::{Env, Failure, Mission, Scenario};
 
@@ -36,16 +38,19 @@ pub struct Limits {
     /// iterations); a search it stops says `cut_short`, at the same place whatever
     /// the load.
     pub search_steps: Option<u64>,
+    /// The largest `strike` package planned.
+    pub package: PackageLimits,
 }
 
 impl Limits {
-    /// No limit but what the types hold.
+    /// No limit but what the types hold (and the engine's package limits).
     pub const UNLIMITED: Limits = Limits {
         max_steps: u32::MAX,
         candidates: u32::MAX,
         iterations: u32::MAX,
         samples: u32::MAX,
         search_steps: None,
+        package: STRIKE_LIMITS,
     };
 }
 
@@ -139,7 +144,7 @@ impl PlanRequest {
                 ..search
             }),
         };
-        let placed = self.mission(scenario, origin, &mut errors);
+        let placed = self.mission(scenario, origin, &limits.package, &mut errors);
         let origin = placed.as_ref().map_or(origin, |(_, o)| *o);
         if needs_origin && origin.is_none() && errors.is_empty() {
             errors.push(
@@ -183,7 +188,10 @@ impl PlanRequest {
             .as_ref()
             .map(|s| s.in_km(mission.situation(), dt_s));
         if canonical.state.is_none() {
-            canonical.situation = Some(SituationDto::from(mission.situation()));
+            canonical.situation = self
+                .situation
+                .as_ref()
+                .map(|s| s.in_km(mission.situation()));
         }
         // No buffer asked is the same plan as a buffer of 0.
         canonical.clearance_km = self.clearance_km.filter(|c| *c != 0.0);
@@ -198,10 +206,39 @@ impl PlanRequest {
     /// failure belongs to `origin`, every other to the unit's field.
     fn mission(
         &self,
-        scenario: Scenario,
+        template: Scenario,
         origin: Option<GeoOrigin>,
+        package: &PackageLimits,
         errors: &mut FieldErrors,
     ) -> Option<(Mission, Option<GeoOrigin>)> {
+        let units = match (&self.situation, &self.state) {
+            (Some(s), None) => Units {
+                under: "situation",
+                uavs: s.uavs.iter().map(|u| u.spec).collect(),
+                sams: s.sams.iter().map(|m| m.spec).collect(),
+                map_size_km: s.map_size_km,
+                live_sams: s.sams.len(),
+            },
+            (None, Some(s)) => Units {
+                under: "state",
+                uavs: s.uavs.iter().map(|u| u.spec()).collect(),
+                sams: s.sams.iter().map(|m| m.spec()).collect(),
+                map_size_km: s.map_size_km,
+                live_sams: s.sams.iter().filter(|m| m.alive.unwrap_or(true)).count(),
+            },
+            _ => Units {
+                under: "situation",
+                uavs: Vec::new(),
+                sams: Vec::new(),
+                map_size_km: None,
+                live_sams: 0,
+            },
+        };
+        let scenario = if units.uavs.is_empty() && units.sams.is_empty() {
+            template
+        } else {
+            mission_scenario(&template, &units, package, errors)?
+        };
         let mut misplaced = |e: FieldErrors, under: &str| {
             let (o, units) = origin_apart(e);
             errors.extend(o);

@@ -4,6 +4,10 @@
 //! # Layout
 //! Files import down this list, never up; this module only declares and re-exports.
 //! * [`request`] — the request's wire types, as clients write them.
+//! * [`units`] — the units as the request and the answer write them (roles,
+//!   overrides, SAM ranges; the answer's package and strikes).
+//! * [`mission_scenario`] — the scenario a request's units make
+//!   ([`mission_scenario::mission_scenario`]).
 //! * [`answer`] — the answer's wire types (also `simulate --json`).
 //! * [`project`] — a [`crate::planner::Plan`] projected into the answer, placed on the
 //!   Earth and the clock ([`Placement`]).
@@ -15,8 +19,10 @@
 pub mod answer;
 pub mod check;
 pub mod id;
+pub mod mission_scenario;
 pub mod place;
 pub mod project;
+pub mod units;
 // The schema bounds of a heading in radians must be literals (±2π written out), which
 // clippy reads as an approximated constant.
 #[allow(clippy::approx_constant)]
@@ -32,6 +38,6 @@ pub use id::plan_id;
 pub use project::Placement;
 pub use request::{
     AltitudeDto, AnswerPart, GeoOriginDto, MissionStateDto, PlanRequest, PositionGeo, PositionKm,
-    SamStateDto, SearchRequest, SituationDto, UavStateDto, UncertaintyDto, UnitPosition,
-    DEFAULT_ALTITUDE_M, MAX_ALTITUDE_M, MIN_ALTITUDE_M,
+    SamSpecDto, SamStartDto, SamStateDto, SearchRequest, SituationDto, UavSpecDto, UavStartDto,
+    UavStateDto, UncertaintyDto, UnitPosition, DEFAULT_ALTITUDE_M, MAX_ALTITUDE_M, MIN_ALTITUDE_M,
 };

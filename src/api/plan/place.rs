@@ -97,6 +97,7 @@ impl UavStateDto {
             heading_rad,
             speed_mps,
             alive: self.alive.unwrap_or(true),
+            weapons: self.weapons,
         }
     }
 }
@@ -105,8 +106,9 @@ impl MissionStateDto {
     /// The positions as a situation on the wire (converted like a start's).
     fn positions(&self) -> SituationDto {
         SituationDto {
-            uavs: self.uavs.iter().map(|u| u.position).collect(),
-            sams: self.sams.iter().map(|s| s.position).collect(),
+            uavs: self.uavs.iter().map(|u| u.position.into()).collect(),
+            sams: self.sams.iter().map(|s| s.position.into()).collect(),
+            map_size_km: self.map_size_km,
         }
     }
 
@@ -203,12 +205,12 @@ impl SituationDto {
             .uavs
             .iter()
             .enumerate()
-            .map(|(i, p)| (format!("uavs[{i}]"), p));
+            .map(|(i, u)| (format!("uavs[{i}]"), &u.position));
         let sams = self
             .sams
             .iter()
             .enumerate()
-            .map(|(j, p)| (format!("sams[{j}]"), p));
+            .map(|(j, s)| (format!("sams[{j}]"), &s.position));
         uavs.chain(sams)
     }
 
@@ -275,10 +277,10 @@ impl SituationDto {
             (UnitPosition::Geo(_), None) => [f64::NAN, f64::NAN],
         };
         let uavs = (self.uavs.iter().enumerate())
-            .map(|(i, p)| place(format!("uavs[{i}]"), p, &mut errors))
+            .map(|(i, u)| place(format!("uavs[{i}]"), &u.position, &mut errors))
             .collect();
         let sams = (self.sams.iter().enumerate())
-            .map(|(j, p)| place(format!("sams[{j}]"), p, &mut errors))
+            .map(|(j, s)| place(format!("sams[{j}]"), &s.position, &mut errors))
             .collect();
         errors.or_ok((Situation { uavs, sams }, origin))
     }

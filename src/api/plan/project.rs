@@ -6,11 +6,12 @@ use super::answer::{
     TrackPoint, Waypoint, PLAN_SCHEMA_VERSION,
 };
 use super::request::{AnswerPart, DEFAULT_ALTITUDE_M};
+use super::units::PackageDto;
 use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::geometry::{event_position, waypoints, ACCEPTANCE_RADIUS_M, ROUTE_FIDELITY_M};
 use crate::planner::search::Searched;
 use crate::planner::Plan;
-use crate::sim::Mission;
+use crate::sim::{Family, Mission};
 
 /// Where and when a plan happens: what turns its km and seconds into degrees and
 /// clock times, and each UAV's altitude.
@@ -118,6 +119,8 @@ impl PlanResponse {
             waypoints: part(AnswerPart::Waypoints, omit, || routes(plan, &roles, place)),
             search: (&searched.report).into(),
             robustness: None,
+            package: (mission.scenario().family == Family::Strike)
+                .then(|| PackageDto::new(mission.scenario(), plan)),
         }
     }
 }

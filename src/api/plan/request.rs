@@ -5,84 +5,13 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+pub use super::units::{
+    PositionGeo, PositionKm, SamSpecDto, SamStartDto, SituationDto, UavSpecDto, UavStartDto,
+    UnitPosition,
+};
 use crate::geo::GeoOrigin;
 use crate::planner::search::SearchMode;
-use crate::sim::Situation;
-
-/// A position on the map, km (x east, y north, map [0, 100]²).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct PositionKm {
-    /// East, km.
-    #[schema(example = 40.0, minimum = 0.0, maximum = 100.0)]
-    pub x_km: f64,
-    /// North, km.
-    #[schema(example = 40.0, minimum = 0.0, maximum = 100.0)]
-    pub y_km: f64,
-}
-
-impl From<[f64; 2]> for PositionKm {
-    fn from(p: [f64; 2]) -> Self {
-        PositionKm {
-            x_km: p[0],
-            y_km: p[1],
-        }
-    }
-}
-
-/// A unit's start, on the map in km or on the Earth in degrees (WGS 84; then the
-/// request's `origin`, or the documented default, places it on the map).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
-#[serde(untagged)]
-pub enum UnitPosition {
-    /// On the map, km.
-    Km(PositionKm),
-    /// On the Earth, degrees.
-    Geo(PositionGeo),
-}
-
-/// A position on the Earth, degrees (WGS 84).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct PositionGeo {
-    /// Latitude, degrees north, [-90, 90].
-    #[schema(example = 54.75, minimum = -90.0, maximum = 90.0)]
-    pub lat_deg: f64,
-    /// Longitude, degrees east, [-180, 180].
-    #[schema(example = 10.6, minimum = -180.0, maximum = 180.0)]
-    pub lon_deg: f64,
-}
-
-impl<'de> Deserialize<'de> for UnitPosition {
-    /// Either pair, never a mix, with an error that says so (an untagged enum would
-    /// only say that nothing matched).
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct Any {
-            x_km: Option<f64>,
-            y_km: Option<f64>,
-            lat_deg: Option<f64>,
-            lon_deg: Option<f64>,
-        }
-        let a = Any::deserialize(d)?;
-        match (a.x_km, a.y_km, a.lat_deg, a.lon_deg) {
-            (Some(x_km), Some(y_km), None, None) => Ok(UnitPosition::Km(PositionKm { x_km, y_km })),
-            (None, None, Some(lat_deg), Some(lon_deg)) => {
-                Ok(UnitPosition::Geo(PositionGeo { lat_deg, lon_deg }))
-            }
-            _ => Err(serde::de::Error::custom(
-                "give either x_km and y_km (map km) or lat_deg and lon_deg (degrees)",
-            )),
-        }
-    }
-}
-
-impl From<[f64; 2]> for UnitPosition {
-    fn from(p: [f64; 2]) -> Self {
-        UnitPosition::Km(p.into())
-    }
-}
+use crate::sim::{Scenario, Situation, UavRole};
 
 /// A mission under way, for re-planning the rest of it (instead of `situation`): the
 /// elapsed time and every unit's state, as the front end knows it now.
@@ -101,12 +30,18 @@ pub struct MissionStateDto {
     #[schema(example = 80.0, minimum = 0.0, multiple_of = 4.0)]
     pub t_s: f64,
     /// Every UAV, in the scenario's order (lost ones too, with `alive: false`): two in
-    /// every scenario served today.
-    #[schema(min_items = 2, max_items = 2)]
+    /// the paper's scenarios; in the `strike` family the package, each with its `role`
+    /// (and overrides, as in `situation`).
+    #[schema(min_items = 1)]
     pub uavs: Vec<UavStateDto>,
-    /// Every SAM, in the scenario's order (destroyed ones too): one today.
-    #[schema(min_items = 1, max_items = 1)]
+    /// Every SAM, in the scenario's order (destroyed ones too): one in the paper's
+    /// scenarios, the package's in the `strike` family.
+    #[schema(min_items = 1)]
     pub sams: Vec<SamStateDto>,
+    /// The map's side, km (`strike` only, as in `situation`).
+    #[schema(example = 200.0, minimum = 50.0, maximum = 500.0)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map_size_km: Option<f64>,
 }
 
 /// One UAV of a mission under way.
@@ -131,6 +66,31 @@ pub struct UavStateDto {
     pub speed_mps: Option<f64>,
     /// Not destroyed (default true). A lost fighter or jammer has failed the mission.
     pub alive: Option<bool>,
+    /// Its role (required in the `strike` family, as in `situation`).
+    #[schema(value_type = Option<String>, example = "fighter")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub role: Option<UavRole>,
+    /// Its attack or jam range, km (`strike` only, as in `situation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range_km: Option<f64>,
+    /// Its top speed, m/s (`strike` only, as in `situation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_speed_mps: Option<f64>,
+    /// A fighter's weapons left now (`strike` only; default unlimited).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weapons: Option<u32>,
+}
+
+impl UavStateDto {
+    /// Its role and overrides.
+    pub fn spec(&self) -> UavSpecDto {
+        UavSpecDto {
+            role: self.role,
+            range_km: self.range_km,
+            max_speed_mps: self.max_speed_mps,
+            weapons: self.weapons,
+        }
+    }
 }
 
 /// One SAM of a mission under way.
@@ -145,28 +105,24 @@ pub struct SamStateDto {
     /// steps, at most the scenario's re-engagement time; default 0, ready).
     #[schema(example = 0.0, minimum = 0.0, multiple_of = 4.0)]
     pub cooldown_s: Option<f64>,
+    /// Its range, km (`strike` only, as in `situation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range_km: Option<f64>,
+    /// Its range while jammed, km (`strike` only, as in `situation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jammed_range_km: Option<f64>,
+    /// Its re-engagement time, s (`strike` only, as in `situation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reengage_s: Option<f64>,
 }
 
-/// The initial situation: where every unit starts.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct SituationDto {
-    /// UAV start positions in the scenario's order (`fighter-jammer`: fighter, jammer;
-    /// `fighter-decoy`: fighter, decoy), each in km or in latitude and longitude.
-    /// Every scenario served today has two UAVs (`GET /scenarios`).
-    #[schema(min_items = 2, max_items = 2)]
-    pub uavs: Vec<UnitPosition>,
-    /// SAM positions, each in km or in latitude and longitude. Every scenario served
-    /// today has one SAM.
-    #[schema(min_items = 1, max_items = 1)]
-    pub sams: Vec<UnitPosition>,
-}
-
-impl From<&Situation> for SituationDto {
-    fn from(s: &Situation) -> Self {
-        SituationDto {
-            uavs: s.uavs.iter().map(|&p| p.into()).collect(),
-            sams: s.sams.iter().map(|&p| p.into()).collect(),
+impl SamStateDto {
+    /// Its ranges and re-engagement.
+    pub fn spec(&self) -> SamSpecDto {
+        SamSpecDto {
+            range_km: self.range_km,
+            jammed_range_km: self.jammed_range_km,
+            reengage_s: self.reengage_s,
         }
     }
 }
@@ -346,11 +302,11 @@ pub struct UncertaintyDto {
 impl PlanRequest {
     /// The request for `situation` of `scenario` with every option at its default: what
     /// `simulate` plans, so that its answer and its plan id are those of `POST /plan`.
-    pub fn for_situation(scenario: &str, situation: &Situation) -> PlanRequest {
+    pub fn for_situation(scenario: &Scenario, situation: &Situation) -> PlanRequest {
         PlanRequest {
-            scenario: Some(scenario.to_string()),
+            scenario: Some(scenario.name.clone()),
             model: None,
-            situation: Some(situation.into()),
+            situation: Some(SituationDto::of(scenario, situation)),
             state: None,
             max_steps: None,
             clearance_km: None,

@@ -184,8 +184,15 @@ fn run(rx: Receiver<Submitted>, cfg: EngineConfig, load: &AtomicUsize, stats: &S
                 }
             };
             let Some(job) = a.job.as_mut() else { continue };
+            let before = groups[g].rows.len();
             match job.next_rows(&mut groups[g].rows) {
-                Ok(Need::Rows(n)) => groups[g].owners.push((i, n)),
+                // Counted in the model's rows: an environment of the `unit` layout
+                // brings one per UAV.
+                Ok(Need::Rows(_)) => {
+                    let d = a.model.meta().obs_dim.max(1);
+                    let n = (groups[g].rows.len() - before) / d;
+                    groups[g].owners.push((i, n))
+                }
                 Ok(Need::Done) => {
                     let out = a
                         .job

@@ -94,11 +94,12 @@ impl ImproveState {
         self.weights.is_empty()
     }
 
-    /// Adds one label.
-    pub fn push(&mut self, obs: &[f32], action: &[f32], weight: f32) {
+    /// Adds the label of one state: `rows` rows (one per UAV under the `unit` layout,
+    /// else one), each with `weight`.
+    pub fn push(&mut self, obs: &[f32], action: &[f32], weight: f32, rows: usize) {
         self.obs.extend_from_slice(obs);
         self.actions.extend_from_slice(action);
-        self.weights.push(weight);
+        self.weights.extend(std::iter::repeat_n(weight, rows));
     }
 
     /// Drops the oldest labels beyond `cap`.

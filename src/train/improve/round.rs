@@ -388,14 +388,19 @@ fn label_candidate(
     let mut env = env.clone();
     let mut obs = obs.to_vec();
     for _ in 0..(c.hold as usize).min(cfg.label_steps) {
-        let mut a = net.forward_one(&obs).0;
+        let rows = obs.len() / net.obs_dim;
+        let mut a = if rows == 1 {
+            net.forward_one(&obs).0
+        } else {
+            net.forward(&obs).action
+        };
         add_offset(frame, &mut a, &c.offset);
         let labelled: Vec<f32> = a
             .iter()
             .enumerate()
             .map(|(j, &v)| label(frame, j, v))
             .collect();
-        ex.push(&obs, &labelled, weight);
+        ex.push(&obs, &labelled, weight, rows);
         let r = env.step(&a)?;
         if r.terminated || r.truncated {
             break;

@@ -23,7 +23,7 @@ pub async fn list_scenarios(State(state): State<AppState>) -> Json<ScenarioList>
             .defaults
             .values()
             .filter_map(|m| state.registry.models.get(m))
-            .map(|p| ScenarioInfo::new(p.scenario(), &p.meta().model_name))
+            .map(|p| ScenarioInfo::new(p.scenario(), &p.meta().model_name, &state.limits.package))
             .collect(),
     })
 }

@@ -2,7 +2,9 @@
 // for a plan (POST /plan), play it back, download it as JSON, GeoJSON or a UAV's
 // ground-station file (QGroundControl .plan, MAVLink .waypoints). A plan can be paused
 // at the slider's time and edited there (move a unit or the SAM), then re-planned from
-// that mission state (POST /plan with `state`). Plain DOM and SVG, no libraries: the
+// that mission state (POST /plan with `state`). In the `strike` family the package is
+// edited here too — units added and removed, a preset size, the map's side — and the
+// plan shows which fighter struck which SAM. Plain DOM and SVG, no libraries: the
 // binary serves this file itself and the page must work offline.
 "use strict";
 
@@ -13,7 +15,8 @@ const COLOURS = { fighter: "#1f5fbf", jammer: "#2a9d3a", decoy: "#8a3fbf" };
 
 const S = {
   scenarios: [],
-  sc: null, // the scenario description from GET /scenarios
+  base: null, // the scenario description from GET /scenarios
+  sc: null, // the same, with the package as edited (strike family)
   sit: null, // { uavs: [[x, y]], sams: [[x, y]] } in km
   plan: null, // the last POST /plan response
   planBody: null, // the request that produced it
@@ -25,6 +28,11 @@ const S = {
 };
 
 const $ = (id) => document.getElementById(id);
+const strike = () => !!S.sc && S.sc.family === "strike";
+// A unit's name, as the server's captions spell it: its role in the paper's scenarios,
+// role and index in a package.
+const unitName = (i) => (strike() ? `${S.sc.uavs[i].role} ${i}` : S.sc.uavs[i].role);
+const samName = (j) => (S.sc.sams.length > 1 ? `SAM ${j}` : "SAM");
 const k = () => (PX - 2 * M) / S.sc.map_size_km;
 const px = (x) => M + x * k();
 const py = (y) => M + (S.sc.map_size_km - y) * k();
@@ -81,7 +89,10 @@ function drawStatic() {
   svg.replaceChildren();
   const L = S.sc.map_size_km;
   const grid = el("g", { id: "grid" }, svg);
-  for (let g = 0; g <= L + 1e-9; g += 10) {
+  // 10 km squares on the paper's map, coarser on a package's larger one.
+  const step = L <= 100 ? 10 : L <= 250 ? 20 : 50;
+  $("map").setAttribute("aria-label", `Mission map, ${L} by ${L} km`);
+  for (let g = 0; g <= L + 1e-9; g += step) {
     el("line", { class: "grid", x1: px(g), y1: py(0), x2: px(g), y2: py(L) }, grid);
     el("line", { class: "grid", x1: px(0), y1: py(g), x2: px(L), y2: py(g) }, grid);
     el("text", { class: "axis-label", x: px(g), y: py(0) + 16, "text-anchor": "middle" }, grid).textContent = g;
@@ -98,19 +109,136 @@ function drawStatic() {
   S.sc.sams.forEach((_, j) => {
     const g = el("g", { class: "sam draggable", "data-kind": "sam", "data-index": j }, units);
     el("polygon", { points: "0,-10 -9,7 9,7", fill: "#d62728" }, g);
-    el("text", { class: "unit-label", x: 11, y: 5, fill: "#d62728" }, g).textContent = "SAM";
+    el("text", { class: "unit-label", x: 11, y: 5, fill: "#d62728" }, g).textContent = samName(j);
     dragHandle(g, "sams", j);
   });
   S.sc.uavs.forEach((u, i) => {
     // The start (draggable) and, once planned, a marker that plays the track back.
     const g = el("g", { class: "unit draggable", "data-kind": "uav", "data-uav": i, "data-role": u.role }, units);
     el("circle", { r: 7, fill: COLOURS[u.role] || "#333", stroke: "#fff", "stroke-width": 1.5 }, g);
-    el("text", { class: "unit-label", x: 9, y: 16, fill: COLOURS[u.role] || "#333" }, g).textContent = u.role;
+    el("text", { class: "unit-label", x: 9, y: 16, fill: COLOURS[u.role] || "#333" }, g).textContent = unitName(i);
     dragHandle(g, "uavs", i);
     const m = el("g", { class: "marker", "data-uav": i, visibility: "hidden" }, units);
     el("rect", { x: -5, y: -5, width: 10, height: 10, fill: COLOURS[u.role] || "#333", stroke: "#000", "stroke-width": 1 }, m);
   });
   drawUnitsTable();
+  drawLegend();
+}
+
+// The map's key: a swatch per role in the package, the SAM rings.
+function drawLegend() {
+  const box = $("legend");
+  const roles = [...new Set(S.sc.uavs.map((u) => u.role))];
+  const items = roles.map((r) => [COLOURS[r], `${r}s`]).concat([["#d62728", "SAM range"], ["#ff7f0e", "SAM range, jammed"]]);
+  box.replaceChildren(...items.map(([c, t]) => {
+    const span = document.createElement("span");
+    const sw = document.createElement("span");
+    sw.className = "swatch";
+    sw.style.background = c;
+    span.append(sw, t);
+    return span;
+  }));
+}
+
+// ---- packages (strike family) ------------------------------------------------------
+
+// A role's figures in the served package (its first unit of that role), else the
+// family's defaults.
+function roleSpec(role) {
+  const u = S.base.uavs.find((u) => u.role === role);
+  const range = { fighter: 30, jammer: 50, decoy: 0 }[role];
+  return { role, max_speed_mps: u ? u.max_speed_mps : 250, range_km: u ? u.range_km : range };
+}
+
+function samSpec() {
+  const s = S.base.sams[0];
+  return { range_km: s.range_km, jammed_range_km: s.jammed_range_km };
+}
+
+// The nominal layout of a package of side L, as the server's Scenario::strike: UAVs
+// spread north–south in the west (fighters at 20 % of the side, decoys 17.5 %, jammers
+// 15 %), SAMs in the east, one column or two once there are more than four.
+function packageLayout(f, j, d, n, L) {
+  const spread = (i, m) => (L * (i + 1)) / (m + 1);
+  const uavs = [];
+  for (const [role, count, x] of [["fighter", f, 0.2], ["jammer", j, 0.15], ["decoy", d, 0.175]]) {
+    for (let i = 0; i < count; i++) uavs.push({ role, at: [x * L, spread(i, count)] });
+  }
+  const columns = n > 4 ? 2 : 1;
+  const sams = [];
+  for (let s = 0; s < n; s++) {
+    const c = s % columns;
+    const row = Math.floor(s / columns);
+    const inColumn = Math.floor((n + columns - 1 - c) / columns);
+    const x = columns === 1 ? 0.7 : [0.575, 0.875][c];
+    sams.push([x * L, (L * (row + 0.5)) / inColumn]);
+  }
+  return { uavs, sams };
+}
+
+// Makes the edited package the scenario the page plans: units with their roles and
+// figures, where they start, the map's side.
+function setPackage(uavs, sams, L) {
+  S.sc.map_size_km = L;
+  S.sc.uavs = uavs.map((u) => ({ ...roleSpec(u.role), nominal_start: { x_km: u.at[0], y_km: u.at[1] } }));
+  S.sc.sams = sams.map((p) => ({ ...samSpec(), nominal_pos: { x_km: p[0], y_km: p[1] } }));
+  S.sit = { uavs: uavs.map((u) => [...u.at]), sams: sams.map((p) => [...p]) };
+  S.replan = null;
+  $("map-size").value = L;
+  showReplan();
+  groundOptions();
+  drawStatic();
+  situationChanged();
+}
+
+function currentPackage() {
+  return {
+    uavs: S.sc.uavs.map((u, i) => ({ role: u.role, at: S.sit.uavs[i] })),
+    sams: S.sit.sams.map((p) => [...p]),
+  };
+}
+
+function applyPreset() {
+  const v = $("preset").value;
+  if (!v) return;
+  const [f, j, d, n, L] = v.split(",").map(Number);
+  const layout = packageLayout(f, j, d, n, L);
+  setPackage(layout.uavs, layout.sams, L);
+}
+
+function addUnit(kind) {
+  const p = currentPackage();
+  const L = S.sc.map_size_km;
+  if (kind === "sam") p.sams.push([0.7 * L, 0.5 * L]);
+  else p.uavs.push({ role: kind, at: [0.15 * L, 0.5 * L] });
+  $("preset").value = "";
+  setPackage(p.uavs, p.sams, L);
+}
+
+function removeUnit(kind, i) {
+  const p = currentPackage();
+  p[kind].splice(i, 1);
+  $("preset").value = "";
+  setPackage(p.uavs, p.sams, S.sc.map_size_km);
+}
+
+function resizeMap() {
+  const L = Number($("map-size").value);
+  if (!Number.isFinite(L) || L <= 0) return;
+  const p = currentPackage();
+  const f = L / S.sc.map_size_km;
+  p.uavs.forEach((u) => (u.at = [u.at[0] * f, u.at[1] * f]));
+  p.sams = p.sams.map(([x, y]) => [x * f, y * f]);
+  setPackage(p.uavs, p.sams, L);
+}
+
+function groundOptions() {
+  $("ground-uav").replaceChildren(...S.sc.uavs.map((u, i) => {
+    const o = document.createElement("option");
+    o.value = strike() ? String(i) : u.role;
+    o.textContent = `${i}: ${unitName(i)}`;
+    return o;
+  }));
 }
 
 // The step a plan starts at (0, or the elapsed steps of the state it re-planned).
@@ -146,6 +274,7 @@ function stateAt(step) {
   const uavs = S.sc.uavs.map((u, i) => {
     const [x, y] = positionAt(i, step);
     const o = { position: { x_km: x, y_km: y }, alive: step < lostAt(i) && !(before && before.uavs[i].alive === false) };
+    if (strike()) o.role = u.role;
     const c = lastCommand(i);
     if (c) {
       o.heading_math_rad = c.heading_math_rad;
@@ -172,7 +301,9 @@ function stateAt(step) {
     const [x, y] = S.sit.sams[j];
     return { position: { x_km: x, y_km: y }, alive, cooldown_s: alive ? cooldown * dt : 0 };
   });
-  return { t_s: step * dt, uavs, sams };
+  const st = { t_s: step * dt, uavs, sams };
+  if (strike() && S.sc.map_size_km !== 200) st.map_size_km = S.sc.map_size_km;
+  return st;
 }
 
 function lostAt(i) {
@@ -260,9 +391,13 @@ function drawTracks() {
 function drawUnitsTable(valuesOnly) {
   const box = $("units");
   const rows = [
-    ...S.sc.uavs.map((u, i) => [u.role, "uavs", i]),
-    ...S.sc.sams.map((_, j) => [S.sc.sams.length > 1 ? `SAM ${j}` : "SAM", "sams", j]),
+    ...S.sc.uavs.map((u, i) => [unitName(i), "uavs", i]),
+    ...S.sc.sams.map((_, j) => [samName(j), "sams", j]),
   ];
+  // A package keeps at least one fighter and one SAM.
+  const removable = (kind, i) =>
+    strike() && !S.replan && (kind === "sams" ? S.sc.sams.length > 1
+      : S.sc.uavs[i].role !== "fighter" || S.sc.uavs.filter((u) => u.role === "fighter").length > 1);
   if (!valuesOnly || !box.querySelector("table")) {
     box.replaceChildren();
     const table = document.createElement("table");
@@ -294,6 +429,17 @@ function drawUnitsTable(valuesOnly) {
         cell.appendChild(input);
         tr.appendChild(cell);
       }
+      const cell = document.createElement("td");
+      if (removable(kind, i)) {
+        const b = document.createElement("button");
+        b.type = "button";
+        b.className = "remove";
+        b.title = `remove ${name}`;
+        b.textContent = "×";
+        b.addEventListener("click", () => removeUnit(kind, i));
+        cell.appendChild(b);
+      }
+      tr.appendChild(cell);
       body.appendChild(tr);
     }
     table.appendChild(body);
@@ -359,15 +505,25 @@ function showPlan() {
   const out = $("outcome");
   const o = p.outcome;
   let text;
-  if (o.status === "success") text = `Success: SAM destroyed at t = ${p.mission_time_s} s (${p.steps} steps)`;
+  const what = S.sc.sams.length > 1 ? "every SAM destroyed" : "SAM destroyed";
+  if (o.status === "success") text = `Success: ${what} at t = ${p.mission_time_s} s (${p.steps} steps)`;
   else if (o.status === "truncated") text = `Truncated at the step cap (${p.steps} steps)`;
-  else text = `${o.caption[0].toUpperCase()}${o.caption.slice(1)} (${S.sc.uavs[o.uav].role}) at t = ${p.mission_time_s} s`;
+  else text = `${o.caption[0].toUpperCase()}${o.caption.slice(1)}${o.uav != null ? ` (${unitName(o.uav)})` : ""} at t = ${p.mission_time_s} s`;
   if (p.start_t_s > 0) text += ` — re-planned from t = ${p.start_t_s} s`;
   out.textContent = text;
   out.className = "outcome " + o.status;
   out.dataset.status = o.status;
   out.dataset.startTS = p.start_t_s;
   showSearch(p);
+  const strikes = p.package ? p.package.strikes : [];
+  $("allocation").hidden = !p.package;
+  $("strikes").replaceChildren(...strikes.map((k) => {
+    const li = document.createElement("li");
+    li.dataset.sam = k.sam;
+    li.dataset.uav = k.uav;
+    li.textContent = `SAM ${k.sam} ← ${p.package.uavs[k.uav].name} at t = ${k.t_s} s`;
+    return li;
+  }));
   const list = $("events");
   list.replaceChildren();
   for (const e of p.events) {
@@ -389,6 +545,8 @@ function clearPlan() {
   $("search-info").replaceChildren();
   delete $("outcome").dataset.status;
   $("events").replaceChildren();
+  $("strikes").replaceChildren();
+  $("allocation").hidden = true;
   drawTracks();
 }
 
@@ -446,9 +604,10 @@ function requestBody() {
     body.state = st;
   } else {
     body.situation = {
-      uavs: S.sit.uavs.map(([x, y]) => ({ x_km: x, y_km: y })),
+      uavs: S.sit.uavs.map(([x, y], i) => (strike() ? { role: S.sc.uavs[i].role, x_km: x, y_km: y } : { x_km: x, y_km: y })),
       sams: S.sit.sams.map(([x, y]) => ({ x_km: x, y_km: y })),
     };
+    if (strike() && S.sc.map_size_km !== 200) body.situation.map_size_km = S.sc.map_size_km;
   }
   const cap = Number($("max-steps").value);
   if ($("max-steps").value !== "" && Number.isFinite(cap)) body.max_steps = cap;
@@ -590,13 +749,17 @@ async function downloadGeoJson() {
 }
 
 function selectScenario(name) {
-  S.sc = S.scenarios.find((s) => s.name === name);
-  $("ground-uav").replaceChildren(...S.sc.uavs.map((u, i) => {
-    const o = document.createElement("option");
-    o.value = u.role;
-    o.textContent = `${i}: ${u.role}`;
-    return o;
-  }));
+  S.base = S.scenarios.find((s) => s.name === name);
+  S.sc = JSON.parse(JSON.stringify(S.base));
+  $("package").hidden = !strike();
+  if (strike()) {
+    const l = S.sc.limits;
+    $("package-limits").textContent = `This server plans 1–${l.fighters} fighters, 0–${l.jammers} jammers, ` +
+      `0–${l.decoys} decoys against 1–${l.sams} SAMs, on a map of ${l.min_map_size_km}–${l.max_map_size_km} km.`;
+    $("map-size").value = S.sc.map_size_km;
+    $("preset").value = "";
+  }
+  groundOptions();
   S.sit = {
     uavs: S.sc.uavs.map((u) => [u.nominal_start.x_km, u.nominal_start.y_km]),
     sams: S.sc.sams.map((s) => [s.nominal_pos.x_km, s.nominal_pos.y_km]),
@@ -631,6 +794,9 @@ async function loadScenarios() {
 
 window.addEventListener("DOMContentLoaded", () => {
   $("scenario").addEventListener("change", (e) => selectScenario(e.target.value));
+  $("preset").addEventListener("change", applyPreset);
+  $("map-size").addEventListener("change", resizeMap);
+  for (const b of document.querySelectorAll("[data-add]")) b.addEventListener("click", () => addUnit(b.dataset.add));
   $("plan").addEventListener("click", doPlan);
   $("reset").addEventListener("click", () => S.sc && selectScenario(S.sc.name));
   $("play").addEventListener("click", play);
