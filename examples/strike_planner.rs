@@ -96,7 +96,8 @@ fn main() {
                 let mission = Mission::new(sc.clone(), s).expect("a fair start");
                 let opts = SearchOptions {
                     prior,
-                    step_budget: Some(DEFAULT_MAX_SEARCH_STEPS),
+                    // The service's budget, per UAV as the request check sets it.
+                    step_budget: Some(DEFAULT_MAX_SEARCH_STEPS * 2 / sc.uavs.len().max(2) as u64),
                     ..SearchOptions::default()
                 };
                 let t0 = Instant::now();

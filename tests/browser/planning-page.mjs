@@ -248,6 +248,9 @@ try {
     assert.equal(await page.isVisible("#package"), true);
     assert.match(await page.textContent("#package-limits"), /1–10 fighters, 0–4 jammers, 0–8 decoys against 1–10 SAMs/);
     await page.selectOption("#preset", "10,4,8,10,300");
+    // The policy's own rollout: what the page draws is under test here, not how long a
+    // search takes (the plan-time benchmark reports that).
+    await page.selectOption("#search-mode", "none");
     assert.equal(await page.locator("#units tbody tr").count(), 32);
     assert.equal(await page.inputValue("#map-size"), "300");
     const [req] = await Promise.all([
@@ -264,11 +267,12 @@ try {
     assert.equal(await page.locator(".sam").count(), 10);
     assert.equal(await page.isVisible("#allocation"), true);
     // Every strike listed names a fighter, and is a sam_destroyed event of the plan.
-    const strikes = await page.$$eval("#strikes li", (ls) => ls.map((l) => [l.dataset.sam, l.dataset.uav, l.textContent]));
+    const strikes = await page.$$eval("#strikes li[data-sam]", (ls) => ls.map((l) => [l.dataset.sam, l.dataset.uav, l.textContent]));
     const destroyed = await page.$$eval('#events li[data-kind="sam_destroyed"]', (ls) => ls.length);
     assert.equal(strikes.length, destroyed);
     for (const [, , text] of strikes) assert.match(text, /^SAM \d+ ← fighter \d+ at t = \d+/);
     assert.match(await page.textContent("#legend"), /fighters.*jammers.*decoys/);
+    await page.evaluate(() => window.scrollTo(0, 0));
     await page.screenshot({ path: `${shots}/planning-page-strike.png` });
     // Units come and go: a SAM removed, a decoy added.
     await page.click('#units button.remove[title="remove SAM 9"]');

@@ -44,6 +44,25 @@ fn with(f: impl FnOnce(&mut Value)) -> Value {
     v
 }
 
+/// A named change to a request.
+type Edit = (&'static str, fn(&mut Value));
+
+/// A 4v2 strike request (fighter, fighter, jammer, decoy against two SAMs) with `f`
+/// applied.
+fn strike_with(f: impl FnOnce(&mut Value)) -> Value {
+    let mut v = json!({"scenario": "strike", "situation": {
+        "uavs": [
+            {"role": "fighter", "x_km": 40, "y_km": 50},
+            {"role": "fighter", "x_km": 40, "y_km": 150},
+            {"role": "jammer", "x_km": 30, "y_km": 100},
+            {"role": "decoy", "x_km": 35, "y_km": 100}
+        ],
+        "sams": [{"x_km": 140, "y_km": 50}, {"x_km": 140, "y_km": 150}]
+    }});
+    f(&mut v);
+    v
+}
+
 /// The nominal request with its first UAV's `x_km` spelt `raw` (any JSON text).
 fn x_raw(raw: &str) -> Vec<u8> {
     format!(
@@ -566,6 +585,102 @@ fn cases() -> Vec<Case> {
     c.push(json_case(
         "a position is a triple",
         with(|v| v["situation"]["uavs"][0] = json!([40, 40, 1])),
+        422,
+        "invalid-request",
+    ));
+    // A strike package's units: roles, overrides, SAM figures, the map's side, limits.
+    let unknown_role = strike_with(|v| v["situation"]["uavs"][0]["role"] = json!("bomber"));
+    c.push(json_case(
+        "a role that is none",
+        unknown_role,
+        422,
+        "invalid-request",
+    ));
+    let overrides: [Edit; 17] = [
+        ("a package UAV without its role", |v| {
+            v["situation"]["uavs"][1]
+                .as_object_mut()
+                .unwrap()
+                .remove("role");
+        }),
+        ("a package without a fighter", |v| {
+            v["situation"]["uavs"][0]["role"] = json!("decoy");
+            v["situation"]["uavs"][1]["role"] = json!("decoy");
+        }),
+        ("eleven fighters", |v| {
+            v["situation"]["uavs"] = json!((0..11)
+                .map(|i| json!({"role": "fighter", "x_km": 10, "y_km": 10 + i}))
+                .collect::<Vec<_>>());
+        }),
+        ("eleven SAMs", |v| {
+            v["situation"]["sams"] = json!((0..11)
+                .map(|j| json!({"x_km": 150, "y_km": 5 + 17 * j}))
+                .collect::<Vec<_>>());
+        }),
+        ("a map of 20 km", |v| {
+            v["situation"]["map_size_km"] = json!(20)
+        }),
+        ("a map of 5000 km", |v| {
+            v["situation"]["map_size_km"] = json!(5000)
+        }),
+        ("a decoy with a range", |v| {
+            v["situation"]["uavs"][3]["range_km"] = json!(10)
+        }),
+        ("an attack range of 0", |v| {
+            v["situation"]["uavs"][0]["range_km"] = json!(0)
+        }),
+        ("a jam range of 1000 km", |v| {
+            v["situation"]["uavs"][2]["range_km"] = json!(1000)
+        }),
+        ("a top speed of 20 m/s", |v| {
+            v["situation"]["uavs"][0]["max_speed_mps"] = json!(20)
+        }),
+        ("weapons on a jammer", |v| {
+            v["situation"]["uavs"][2]["weapons"] = json!(2)
+        }),
+        ("99 weapons", |v| {
+            v["situation"]["uavs"][0]["weapons"] = json!(99)
+        }),
+        ("fewer weapons than SAMs", |v| {
+            v["situation"]["uavs"][0]["weapons"] = json!(1);
+            v["situation"]["uavs"][1]["weapons"] = json!(0);
+        }),
+        ("a SAM range of -5", |v| {
+            v["situation"]["sams"][0]["range_km"] = json!(-5)
+        }),
+        ("a jammed range past the range", |v| {
+            v["situation"]["sams"][0]["jammed_range_km"] = json!(60)
+        }),
+        ("a re-engagement of 5 s", |v| {
+            v["situation"]["sams"][1]["reengage_s"] = json!(5)
+        }),
+        ("a re-engagement of an hour", |v| {
+            v["situation"]["sams"][1]["reengage_s"] = json!(3600)
+        }),
+    ];
+    for (name, f) in overrides {
+        c.push(json_case(name, strike_with(f), 422, "invalid-situation"));
+    }
+    let paper: [Edit; 4] = [
+        ("a paper scenario's slot given another role", |v| {
+            v["situation"]["uavs"][0]["role"] = json!("jammer");
+        }),
+        ("weapons in a paper scenario", |v| {
+            v["situation"]["uavs"][0]["weapons"] = json!(1)
+        }),
+        ("a SAM range in a paper scenario", |v| {
+            v["situation"]["sams"][0]["range_km"] = json!(30)
+        }),
+        ("a map side in a paper scenario", |v| {
+            v["situation"]["map_size_km"] = json!(200)
+        }),
+    ];
+    for (name, f) in paper {
+        c.push(json_case(name, with(f), 422, "invalid-situation"));
+    }
+    c.push(json_case(
+        "weapons as a fraction",
+        strike_with(|v| v["situation"]["uavs"][0]["weapons"] = json!(1.5)),
         422,
         "invalid-request",
     ));

@@ -19,3 +19,4 @@ mod sim;
 mod strike;
 mod train;
 mod unchanged;
+mod unchanged_answers;

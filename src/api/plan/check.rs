@@ -36,7 +36,7 @@ pub struct Limits {
     pub samples: u32,
     /// Simulator steps one plan's search may run (`None`: none but its candidates ×
     /// iterations); a search it stops says `cut_short`, at the same place whatever
-    /// the load.
+    /// the load. Counted in steps of two UAVs: a package of `n` gets `2 / n` of them.
     pub search_steps: Option<u64>,
     /// The largest `strike` package planned.
     pub package: PackageLimits,
@@ -157,6 +157,7 @@ impl PlanRequest {
             return Err(errors);
         };
         clear_start(&mission)?;
+        let actions = per_uav_budget(actions, mission.scenario().uavs.len());
         Ok(CheckedPlan {
             plan_id: plan_id(&self.canonical(&mission, origin, start), model.sha256),
             mission,
@@ -373,6 +374,20 @@ impl PlanRequest {
             samples: count("uncertainty.samples", u.samples, 64, limits.samples, errors),
             seed: seed("uncertainty.seed", u.seed, errors),
         })
+    }
+}
+
+/// The search's step budget in a paper scenario's steps (two UAVs): a package of `n`
+/// UAVs costs about `n / 2` times as much per step, so it gets `2 / n` of the steps,
+/// and a search's work, not its step count, stays bounded (still a function of the
+/// request alone).
+fn per_uav_budget(actions: Actions, n: usize) -> Actions {
+    match actions {
+        Actions::Mean(mut o) if n > 2 => {
+            o.step_budget = o.step_budget.map(|b| (b * 2 / n as u64).max(1));
+            Actions::Mean(o)
+        }
+        a => a,
     }
 }
 

@@ -517,7 +517,8 @@ function showPlan() {
   showSearch(p);
   const strikes = p.package ? p.package.strikes : [];
   $("allocation").hidden = !p.package;
-  $("strikes").replaceChildren(...strikes.map((k) => {
+  $("strikes").dataset.count = strikes.length;
+  $("strikes").replaceChildren(...(strikes.length ? [] : [Object.assign(document.createElement("li"), { textContent: "none: no SAM struck", className: "none" })]), ...strikes.map((k) => {
     const li = document.createElement("li");
     li.dataset.sam = k.sam;
     li.dataset.uav = k.uav;
