@@ -59,7 +59,7 @@ try {
     const names = await page.$$eval("#scenario option", (os) => os.map((o) => o.value));
     assert.deepEqual(names.sort(), [
       "fighter-decoy", "fighter-decoy-fixed-wing", "fighter-jammer", "fighter-jammer-fixed-wing",
-      "strike",
+      "strike", "strike-fixed-wing",
     ]);
     await page.selectOption("#scenario", "fighter-jammer");
     assert.equal(await page.locator("#units tbody tr").count(), 3);

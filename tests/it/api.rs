@@ -349,7 +349,7 @@ async fn the_named_baselines_are_served_beside_the_defaults_on_request() {
         spawn_app_with(|c| c.models = vec![models_dir(), models_dir().join("baselines")]).await;
     let v: Value = app.get("/models").await.json().await.unwrap();
     let models = v["models"].as_array().unwrap();
-    assert_eq!(models.len(), 9, "{v}");
+    assert_eq!(models.len(), 10, "{v}");
     for (name, algorithm) in [
         ("fighter-jammer-clone", "ppo+bc"),
         ("fighter-decoy-clone", "ppo+bc"),
@@ -379,7 +379,7 @@ async fn the_named_baselines_are_served_beside_the_defaults_on_request() {
     }
     let only: Value = spawn_app().await.get("/models").await.json().await.unwrap();
     // The paper's four and the strike family's.
-    assert_eq!(only["models"].as_array().unwrap().len(), 5, "{only}");
+    assert_eq!(only["models"].as_array().unwrap().len(), 6, "{only}");
 }
 
 #[tokio::test]
@@ -691,7 +691,8 @@ async fn scenarios_and_the_planning_page() {
             "fighter-decoy-fixed-wing",
             "fighter-jammer",
             "fighter-jammer-fixed-wing",
-            "strike"
+            "strike",
+            "strike-fixed-wing"
         ]
     );
     let fj = &scenarios[2];
