@@ -596,7 +596,7 @@ fn cases() -> Vec<Case> {
         422,
         "invalid-request",
     ));
-    let overrides: [Edit; 17] = [
+    let overrides: [Edit; 20] = [
         ("a package UAV without its role", |v| {
             v["situation"]["uavs"][1]
                 .as_object_mut()
@@ -650,6 +650,17 @@ fn cases() -> Vec<Case> {
         }),
         ("a jammed range past the range", |v| {
             v["situation"]["sams"][0]["jammed_range_km"] = json!(60)
+        }),
+        ("a jammed range of 0", |v| {
+            v["situation"]["sams"][0]["jammed_range_km"] = json!(0)
+        }),
+        ("an empty package", |v| {
+            v["situation"]["uavs"] = json!([]);
+            v["situation"]["sams"] = json!([]);
+        }),
+        ("altitudes for the nominal 4v2, not this 3v2", |v| {
+            v["situation"]["uavs"].as_array_mut().unwrap().pop();
+            v["altitude_m"] = json!([1000, 1000, 1000, 1000]);
         }),
         ("a re-engagement of 5 s", |v| {
             v["situation"]["sams"][1]["reengage_s"] = json!(5)

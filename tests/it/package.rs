@@ -45,7 +45,8 @@ fn set(fighters: usize, jammers: usize, decoys: usize, sams: usize) -> Package {
 async fn a_package_plans_with_every_unit_named_and_its_overrides_kept() {
     let app = spawn_app().await;
     let mut body = package_request(Package::DEFAULT, 200.0, 7);
-    body["situation"]["uavs"][0]["weapons"] = json!(2);
+    // A whole number written as a float is that number (JSON Schema's integers).
+    body["situation"]["uavs"][0]["weapons"] = json!(2.0);
     body["situation"]["uavs"][1]["range_km"] = json!(32.0);
     body["situation"]["sams"][1]["range_km"] = json!(38.0);
     body["situation"]["sams"][1]["reengage_s"] = json!(48.0);
@@ -217,8 +218,13 @@ async fn a_12v8_plan_reads_in_every_real_reader() {
     let app = spawn_app().await;
     let mut body = package_request(set(6, 2, 4, 8), 200.0, 2612);
     body["origin"] = json!({"lat_deg": 54.3, "lon_deg": 10.1});
+    // One altitude per UAV of the package (not of the model's nominal 4v2).
+    body["altitude_m"] = json!((0..12).map(|i| 900.0 + 10.0 * i as f64).collect::<Vec<_>>());
     let plan: Value = answer(&app, "/plan", &body).await;
     assert_eq!(plan["package"]["uavs"].as_array().unwrap().len(), 12);
+    for (i, route) in plan["waypoints"].as_array().unwrap().iter().enumerate() {
+        assert_eq!(route["altitude_m"], 900.0 + 10.0 * i as f64);
+    }
     // The files of a plan that fails are served on request, named so: the readers
     // are checked either way.
     let anyway = if plan["outcome"]["status"] == "success" {

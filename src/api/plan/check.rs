@@ -19,7 +19,7 @@ use crate::planner::search::{Actions, Prior, SearchMode, SearchOptions};
 use crate::sim::clearance::{too_close, StepStart};
 use crate::sim::package::{PackageLimits, STRIKE_LIMITS};
 use crate::sim::scenario::MAX_CLEARANCE_KM;
-use crate::sim::{Env, Failure, Mission, Scenario};
+use crate::sim::{Env, Failure, Family, Mission, Scenario};
 
 /// What a request may ask for: the server's limits (or [`Limits::UNLIMITED`] for the
 /// CLI, whose user is the operator). Passed in as a value, so the check knows nothing of
@@ -128,7 +128,14 @@ impl PlanRequest {
                 .map_err(|m| errors.push("start_time", m))
                 .ok()
         });
-        let altitudes_m = AltitudeDto::per_uav(self.altitude_m.as_ref(), scenario.uavs.len())
+        // One altitude per UAV of the mission: a package's as the request lists it.
+        let listed = (self.situation.as_ref().map(|s| s.uavs.len()))
+            .or_else(|| self.state.as_ref().map(|s| s.uavs.len()));
+        let n_uavs = match listed {
+            Some(n) if scenario.family == Family::Strike => n,
+            _ => scenario.uavs.len(),
+        };
+        let altitudes_m = AltitudeDto::per_uav(self.altitude_m.as_ref(), n_uavs)
             .map_err(|e| errors.extend(e))
             .unwrap_or_default();
         let search = self.search_options(limits, sampled.is_some(), &mut errors);
@@ -235,7 +242,7 @@ impl PlanRequest {
                 live_sams: 0,
             },
         };
-        let scenario = if units.uavs.is_empty() && units.sams.is_empty() {
+        let scenario = if self.situation.is_none() && self.state.is_none() {
             template
         } else {
             mission_scenario(&template, &units, package, errors)?

@@ -231,11 +231,20 @@ fn uav_overrides(
     }
     if let Some(v) = u.max_speed_mps {
         let (lo, hi) = SPEED_MPS;
-        let stall = sc.flight.as_ref().map_or(0.0, |f| f.min_speed_mps);
-        if !(lo..=hi).contains(&v) || v <= stall {
+        // Under flight limits a UAV must reach the start speed it is launched at.
+        let floor = sc
+            .flight
+            .as_ref()
+            .map_or(0.0, |f| f.start_speed_mps.max(f.min_speed_mps));
+        if !(lo..=hi).contains(&v) || v < floor {
+            let why = if floor > 0.0 {
+                format!(" and at least the flight limits' start speed of {floor} m/s")
+            } else {
+                String::new()
+            };
             errors.push(
                 at(format!("uavs[{i}].max_speed_mps")),
-                format!("must be between {lo} and {hi} m/s and above the stall floor of {stall} m/s (got {v})"),
+                format!("must be between {lo} and {hi} m/s{why} (got {v})"),
             );
         } else {
             spec.max_speed_mps = v;
@@ -278,11 +287,11 @@ fn sam_overrides(
         }
     }
     if let Some(r) = s.jammed_range_km {
-        if !(0.0..=spec.range_km).contains(&r) {
+        if !(r > 0.0 && r <= spec.range_km) {
             errors.push(
                 at(format!("sams[{j}].jammed_range_km")),
                 format!(
-                    "must be between 0 and the SAM's range of {} km (got {r})",
+                    "must be above 0 and at most the SAM's range of {} km (got {r})",
                     spec.range_km
                 ),
             );

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::units::whole;
 pub use super::units::{
     PositionGeo, PositionKm, SamSpecDto, SamStartDto, SituationDto, UavSpecDto, UavStartDto,
     UnitPosition,
@@ -77,7 +78,11 @@ pub struct UavStateDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_speed_mps: Option<f64>,
     /// A fighter's weapons left now (`strike` only; default unlimited).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "whole"
+    )]
     pub weapons: Option<u32>,
 }
 
@@ -343,46 +348,4 @@ impl From<GeoOrigin> for GeoOriginDto {
             lon_deg: o.lon_deg(),
         }
     }
-}
-
-/// A whole number of an optional integer field. JSON has one number type and JSON
-/// Schema counts `383.0` as the integer 383, so the check accepts what the OpenAPI
-/// document's `"type": "integer"` promises; `383.5`, a negative number or one past the
-/// field's range is refused with a message that says so.
-fn whole<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
-where
-    D: serde::Deserializer<'de>,
-    T: Whole,
-{
-    let Some(n) = Option::<serde_json::Number>::deserialize(d)? else {
-        return Ok(None);
-    };
-    let integral = n.as_u64().or_else(|| {
-        // Below 2^64 and integral, the cast is exact.
-        n.as_f64()
-            .filter(|f| *f >= 0.0 && f.fract() == 0.0 && *f < 18_446_744_073_709_551_616.0)
-            .map(|f| f as u64)
-    });
-    integral
-        .and_then(|u| T::try_from(u).ok())
-        .map(Some)
-        .ok_or_else(|| {
-            serde::de::Error::custom(format!(
-                "expected a whole number from 0 to {}, got {n}",
-                T::MAX
-            ))
-        })
-}
-
-/// The integer types of the request's fields, with their largest value for messages.
-trait Whole: TryFrom<u64> {
-    const MAX: u64;
-}
-
-impl Whole for u32 {
-    const MAX: u64 = u32::MAX as u64;
-}
-
-impl Whole for u64 {
-    const MAX: u64 = u64::MAX;
 }

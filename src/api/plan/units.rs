@@ -100,7 +100,8 @@ pub struct UavSpecDto {
     #[schema(example = 30.0, exclusive_minimum = 0.0, maximum = 200.0)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub range_km: Option<f64>,
-    /// Top speed, m/s (`strike` only; default 250; 50 to 400).
+    /// Top speed, m/s (`strike` only; default 250; 50 to 400, and under flight limits
+    /// at least their start speed).
     #[schema(example = 250.0, minimum = 50.0, maximum = 400.0)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_speed_mps: Option<f64>,
@@ -119,8 +120,8 @@ pub struct SamSpecDto {
     #[schema(example = 40.0, exclusive_minimum = 0.0, maximum = 200.0)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub range_km: Option<f64>,
-    /// Its range while jammed, km (default 25; at most `range_km`).
-    #[schema(example = 25.0, minimum = 0.0, maximum = 200.0)]
+    /// Its range while jammed, km (default 25; above 0, at most `range_km`).
+    #[schema(example = 25.0, exclusive_minimum = 0.0, maximum = 200.0)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub jammed_range_km: Option<f64>,
     /// How long it cannot fire after firing, s: whole steps (4 s), 4 to 400 (default
@@ -203,6 +204,7 @@ impl<'de> Deserialize<'de> for UavStartDto {
             role: Option<UavRole>,
             range_km: Option<f64>,
             max_speed_mps: Option<f64>,
+            #[serde(default, deserialize_with = "whole")]
             weapons: Option<u32>,
         }
         let a = Any::deserialize(d)?;
@@ -441,4 +443,46 @@ impl PackageDto {
                 .collect(),
         }
     }
+}
+
+/// A whole number of an optional integer field. JSON has one number type and JSON
+/// Schema counts `383.0` as the integer 383, so the check accepts what the OpenAPI
+/// document's `"type": "integer"` promises; `383.5`, a negative number or one past the
+/// field's range is refused with a message that says so.
+pub(super) fn whole<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Whole,
+{
+    let Some(n) = Option::<serde_json::Number>::deserialize(d)? else {
+        return Ok(None);
+    };
+    let integral = n.as_u64().or_else(|| {
+        // Below 2^64 and integral, the cast is exact.
+        n.as_f64()
+            .filter(|f| *f >= 0.0 && f.fract() == 0.0 && *f < 18_446_744_073_709_551_616.0)
+            .map(|f| f as u64)
+    });
+    integral
+        .and_then(|u| T::try_from(u).ok())
+        .map(Some)
+        .ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "expected a whole number from 0 to {}, got {n}",
+                T::MAX
+            ))
+        })
+}
+
+/// The integer types of the request's fields, with their largest value for messages.
+pub(super) trait Whole: TryFrom<u64> {
+    const MAX: u64;
+}
+
+impl Whole for u32 {
+    const MAX: u64 = u32::MAX as u64;
+}
+
+impl Whole for u64 {
+    const MAX: u64 = u64::MAX;
 }

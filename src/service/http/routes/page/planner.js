@@ -667,6 +667,8 @@ function pauseAndEdit() {
   };
   showReplan();
   situationChanged();
+  // Rebuilt: a package's units cannot be removed from a mission under way.
+  drawUnitsTable();
 }
 
 function showReplan() {
