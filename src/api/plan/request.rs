@@ -186,7 +186,7 @@ pub struct PlanRequest {
     /// Scenario name; may be omitted when `model` is given.
     #[schema(
         example = "fighter-jammer",
-        pattern = "^fighter-(jammer|decoy)(-fixed-wing)?$"
+        pattern = "^(fighter-(jammer|decoy)|strike)(-fixed-wing)?$"
     )]
     pub scenario: Option<String>,
     /// Model name; default: the default model of the scenario.

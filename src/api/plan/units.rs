@@ -10,15 +10,16 @@ use utoipa::ToSchema;
 use crate::sim::package::STRIKE_MAP_KM;
 use crate::sim::{Family, Scenario, Situation, UavRole};
 
-/// A position on the map, km (x east, y north, map [0, 100]²).
+/// A position on the map, km (x east, y north; the map is [0, 100]² in the paper's
+/// scenarios, [0, map_size_km]² in the `strike` family, at most 500 km a side).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PositionKm {
     /// East, km.
-    #[schema(example = 40.0, minimum = 0.0, maximum = 100.0)]
+    #[schema(example = 40.0, minimum = 0.0, maximum = 500.0)]
     pub x_km: f64,
     /// North, km.
-    #[schema(example = 40.0, minimum = 0.0, maximum = 100.0)]
+    #[schema(example = 40.0, minimum = 0.0, maximum = 500.0)]
     pub y_km: f64,
 }
 
@@ -255,12 +256,12 @@ pub struct SituationDto {
     /// two, in their order (`fighter-jammer`: fighter, jammer; `fighter-decoy`:
     /// fighter, decoy). The `strike` family takes a package: each UAV with its `role`
     /// and optional overrides, within the limits `GET /scenarios` states.
-    #[schema(min_items = 1)]
+    #[schema(min_items = 1, max_items = 22)]
     pub uavs: Vec<UavStartDto>,
     /// SAM positions, each in km or in latitude and longitude: one in the paper's
     /// scenarios; in the `strike` family as many as the limits allow, each with
     /// optional ranges and re-engagement.
-    #[schema(min_items = 1)]
+    #[schema(min_items = 1, max_items = 10)]
     pub sams: Vec<SamStartDto>,
     /// The map's side, km (`strike` only: default 200, 50 to 500; the paper's
     /// scenarios are played on their 100 km map).

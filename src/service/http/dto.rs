@@ -42,8 +42,9 @@ pub struct ModelInfoDto {
     pub train_seed: u64,
     /// Training environment steps.
     pub train_steps: u64,
-    /// Held-out evaluation results recorded at export.
-    #[schema(value_type = Object)]
+    /// Held-out evaluation results recorded at export (null when the export recorded
+    /// none).
+    #[schema(value_type = Option<Object>)]
     pub eval: Option<serde_json::Value>,
 }
 
