@@ -483,7 +483,10 @@ async fn the_spec_says_what_the_server_accepts() {
     let situation = &spec["components"]["schemas"]["SituationDto"]["properties"];
     // A strike package lists as many units as the limits `GET /scenarios` states allow.
     assert_eq!(situation["uavs"]["minItems"], 1, "{situation}");
-    assert_eq!(situation["uavs"]["maxItems"], 22, "the engine's largest package");
+    assert_eq!(
+        situation["uavs"]["maxItems"], 22,
+        "the engine's largest package"
+    );
     assert_eq!(situation["sams"]["minItems"], 1, "{situation}");
     assert!(situation.get("map_size_km").is_some(), "{situation}");
 }
