@@ -316,7 +316,7 @@ fn sam_features(
 
 /// How far from `p` along the unit vector `dir` the square map [0, l]² ends, km (0 for
 /// a point on or past an edge it faces).
-fn edge_distance(p: Vector2<f64>, dir: Vector2<f64>, l: f64) -> f64 {
+pub(super) fn edge_distance(p: Vector2<f64>, dir: Vector2<f64>, l: f64) -> f64 {
     let mut t = f64::INFINITY;
     for (x, dx) in [(p.x, dir.x), (p.y, dir.y)] {
         if dx > 1e-12 {

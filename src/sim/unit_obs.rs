@@ -252,13 +252,5 @@ fn write_row(scenario: &Scenario, state: &State, i: usize, row: &mut [f32]) {
 /// How far from `p` along the unit vector `dir` the square map [0, l]² ends, /scale,
 /// capped at 1 (a hundred km is far enough to hold any heading a while).
 fn edge(p: Vector2<f64>, dir: Vector2<f64>, l: f64) -> f64 {
-    let mut t = f64::INFINITY;
-    for (x, dx) in [(p.x, dir.x), (p.y, dir.y)] {
-        if dx > 1e-12 {
-            t = t.min((l - x) / dx);
-        } else if dx < -1e-12 {
-            t = t.min(-x / dx);
-        }
-    }
-    (t.max(0.0) / UNIT_SCALE_KM).min(1.0)
+    (super::observation::edge_distance(p, dir, l) / UNIT_SCALE_KM).min(1.0)
 }

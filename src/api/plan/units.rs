@@ -133,8 +133,9 @@ pub struct SamSpecDto {
 }
 
 /// A UAV's start: its position (km, or degrees) and, flat beside it, its role and
-/// overrides (`{"role": "fighter", "x_km": 20, "y_km": 40, "weapons": 2}`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+/// overrides (`{"role": "fighter", "x_km": 20, "y_km": 40, "weapons": 2}`). Its
+/// OpenAPI schema is [`UavStartSchema`]'s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct UavStartDto {
     /// Where it starts.
     #[serde(flatten)]
@@ -145,8 +146,8 @@ pub struct UavStartDto {
 }
 
 /// A SAM's position (km, or degrees) and, flat beside it, its ranges and
-/// re-engagement.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+/// re-engagement. Its OpenAPI schema is [`SamStartSchema`]'s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SamStartDto {
     /// Where it stands.
     #[serde(flatten)]
@@ -154,6 +155,46 @@ pub struct SamStartDto {
     /// What it is.
     #[serde(flatten)]
     pub spec: SamSpecDto,
+}
+
+/// The OpenAPI schema of a UAV's start as clients write it: one flat object (a
+/// position given either as `x_km` and `y_km` or as `lat_deg` and `lon_deg`, never a
+/// mix), so that code generators read it as a plain model. Schema only: the server
+/// reads [`UavStartDto`].
+#[allow(dead_code)]
+#[derive(ToSchema)]
+#[schema(as = UavStartDto)]
+pub struct UavStartSchema {
+    /// East, km (with `y_km`).
+    x_km: Option<f64>,
+    /// North, km (with `x_km`).
+    y_km: Option<f64>,
+    /// Latitude, degrees (with `lon_deg`).
+    lat_deg: Option<f64>,
+    /// Longitude, degrees (with `lat_deg`).
+    lon_deg: Option<f64>,
+    /// Its role and overrides.
+    #[serde(flatten)]
+    spec: UavSpecDto,
+}
+
+/// The OpenAPI schema of a SAM's start as clients write it (as [`UavStartSchema`]).
+/// Schema only: the server reads [`SamStartDto`].
+#[allow(dead_code)]
+#[derive(ToSchema)]
+#[schema(as = SamStartDto)]
+pub struct SamStartSchema {
+    /// East, km (with `y_km`).
+    x_km: Option<f64>,
+    /// North, km (with `x_km`).
+    y_km: Option<f64>,
+    /// Latitude, degrees (with `lon_deg`).
+    lat_deg: Option<f64>,
+    /// Longitude, degrees (with `lat_deg`).
+    lon_deg: Option<f64>,
+    /// Its ranges and re-engagement.
+    #[serde(flatten)]
+    spec: SamSpecDto,
 }
 
 impl From<UnitPosition> for UavStartDto {
@@ -256,12 +297,12 @@ pub struct SituationDto {
     /// two, in their order (`fighter-jammer`: fighter, jammer; `fighter-decoy`:
     /// fighter, decoy). The `strike` family takes a package: each UAV with its `role`
     /// and optional overrides, within the limits `GET /scenarios` states.
-    #[schema(min_items = 1, max_items = 22)]
+    #[schema(min_items = 1, max_items = 22, value_type = Vec<UavStartSchema>)]
     pub uavs: Vec<UavStartDto>,
     /// SAM positions, each in km or in latitude and longitude: one in the paper's
     /// scenarios; in the `strike` family as many as the limits allow, each with
     /// optional ranges and re-engagement.
-    #[schema(min_items = 1, max_items = 10)]
+    #[schema(min_items = 1, max_items = 10, value_type = Vec<SamStartSchema>)]
     pub sams: Vec<SamStartDto>,
     /// The map's side, km (`strike` only: default 200, 50 to 500; the paper's
     /// scenarios are played on their 100 km map).

@@ -9,12 +9,14 @@ use utoipa::{Modify, OpenApi};
 
 use crate::api::geojson::{Feature, Geometry, PlanGeoJson, Properties};
 use crate::api::ground::{End, Firmware};
-use crate::api::plan::units::{PackageDto, PackageSamDto, PackageUavDto, StrikeDto};
+use crate::api::plan::units::{
+    PackageDto, PackageSamDto, PackageUavDto, SamStartSchema, StrikeDto, UavStartSchema,
+};
 use crate::api::plan::{
     AltitudeDto, CommandDto, DecisionDto, EventDto, GeoOriginDto, MissionStateDto, ModelRef,
     OutcomeDto, PlanRequest, PlanResponse, PositionGeo, PositionKm, RouteDto, SamSpecDto,
-    SamStartDto, SamStateDto, SituationDto, TrackDto, TrackPoint, UavSpecDto, UavStartDto,
-    UavStateDto, UnitPosition, Waypoint,
+    SamStateDto, SituationDto, TrackDto, TrackPoint, UavSpecDto, UavStateDto, UnitPosition,
+    Waypoint,
 };
 use crate::api::scenarios::{
     FlightLimitsInfo, PackageLimitsInfo, SamInfo, ScenarioInfo, ScenarioList, UavInfo,
@@ -110,7 +112,7 @@ impl Modify for PlanRequestChoices {
         PlanRequest, SituationDto, PositionKm, PlanResponse, ModelRef, OutcomeDto, DecisionDto, CommandDto, TrackDto,
         TrackPoint, RouteDto, Waypoint, EventDto, ModelList, ModelInfoDto, Health, Problem, FieldError,
         GeoOriginDto, PlanFormat, PlanGeoJson, Feature, Geometry, Properties, ScenarioList,
-        ScenarioInfo, UavInfo, SamInfo, PackageLimitsInfo, UavStartDto, SamStartDto, UavSpecDto, SamSpecDto, PackageDto, PackageUavDto, PackageSamDto, StrikeDto, UnitPosition, PositionGeo, AltitudeDto, Firmware, End,
+        ScenarioInfo, UavInfo, SamInfo, PackageLimitsInfo, UavStartSchema, SamStartSchema, UavSpecDto, SamSpecDto, PackageDto, PackageUavDto, PackageSamDto, StrikeDto, UnitPosition, PositionGeo, AltitudeDto, Firmware, End,
         MissionStateDto, UavStateDto, SamStateDto, FlightLimitsInfo
     )),
     modifiers(&BearerAuth, &PlanRequestChoices),
