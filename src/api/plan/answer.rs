@@ -306,7 +306,7 @@ pub struct PlanResponse {
     /// struck which SAM, when). Absent for the paper's scenarios, whose answers are as
     /// they were.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub package: Option<super::units::PackageDto>,
+    pub package: Option<super::package_answer::PackageDto>,
 }
 
 /// What planning by search did.

@@ -8,6 +8,7 @@
 //!   overrides, SAM ranges; the answer's package and strikes).
 //! * [`mission_scenario`] — the scenario a request's units make
 //!   ([`mission_scenario::mission_scenario`]).
+//! * [`package_answer`] — the answer's `package` block (units as planned, strikes).
 //! * [`answer`] — the answer's wire types (also `simulate --json`).
 //! * [`project`] — a [`crate::planner::Plan`] projected into the answer, placed on the
 //!   Earth and the clock ([`Placement`]).
@@ -20,6 +21,7 @@ pub mod answer;
 pub mod check;
 pub mod id;
 pub mod mission_scenario;
+pub mod package_answer;
 pub mod place;
 pub mod project;
 pub mod units;

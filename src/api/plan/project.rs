@@ -5,8 +5,8 @@ use super::answer::{
     CommandDto, DecisionDto, EventDto, ModelRef, Name, Placed, PlanResponse, RouteDto, TrackDto,
     TrackPoint, Waypoint, PLAN_SCHEMA_VERSION,
 };
+use super::package_answer::PackageDto;
 use super::request::{AnswerPart, DEFAULT_ALTITUDE_M};
-use super::units::PackageDto;
 use crate::geo::{GeoOrigin, StartTime};
 use crate::planner::geometry::{event_position, waypoints, ACCEPTANCE_RADIUS_M, ROUTE_FIDELITY_M};
 use crate::planner::search::Searched;

@@ -9,9 +9,8 @@ use utoipa::{Modify, OpenApi};
 
 use crate::api::geojson::{Feature, Geometry, PlanGeoJson, Properties};
 use crate::api::ground::{End, Firmware};
-use crate::api::plan::units::{
-    PackageDto, PackageSamDto, PackageUavDto, SamStartSchema, StrikeDto, UavStartSchema,
-};
+use crate::api::plan::package_answer::{PackageDto, PackageSamDto, PackageUavDto, StrikeDto};
+use crate::api::plan::units::{SamStartSchema, UavStartSchema};
 use crate::api::plan::{
     AltitudeDto, CommandDto, DecisionDto, EventDto, GeoOriginDto, MissionStateDto, ModelRef,
     OutcomeDto, PlanRequest, PlanResponse, PositionGeo, PositionKm, RouteDto, SamSpecDto,
