@@ -47,6 +47,9 @@ pub struct Application {
     limits: ConnLimits,
     /// The probes' own listener and router, when `--health-addr` is set.
     health: Option<(TcpListener, Router)>,
+    /// SIGHUP, listened for from `build` on: a hang-up that comes once the service
+    /// says it is serving reloads the tokens and never meets the default action (end).
+    hangup: Hangup,
 }
 
 /// Most connections the probes' listener keeps open: kubelets and scrapers open a few.
@@ -318,6 +321,7 @@ impl Application {
             None => None,
         };
         Ok(Application {
+            hangup: listen_for_hangup(),
             health,
             listener,
             router,
@@ -371,7 +375,7 @@ impl Application {
             tokio::time::sleep(drain).await;
             tracing::info!("closing the listener; finishing in-flight requests");
         };
-        let hangup = tokio::spawn(reload_on_hangup(self.state.tokens.clone()));
+        let hangup = tokio::spawn(reload_on_hangup(self.hangup, self.state.tokens.clone()));
         // The probes' listener answers until the main one has drained: through the
         // drain, `/readyz` says 503 there too.
         let (served_tx, served_rx) = tokio::sync::oneshot::channel::<()>();
@@ -402,20 +406,35 @@ impl Application {
     }
 }
 
+/// The SIGHUP stream (`None`: it could not be listened for, which was logged).
+#[cfg(unix)]
+type Hangup = Option<tokio::signal::unix::Signal>;
+/// No SIGHUP off Unix.
+#[cfg(not(unix))]
+type Hangup = ();
+
+/// Listens for SIGHUP; listening is also what keeps it from ending the process, its
+/// default action.
+#[cfg(unix)]
+fn listen_for_hangup() -> Hangup {
+    use tokio::signal::unix::{signal, SignalKind};
+    signal(SignalKind::hangup())
+        .map_err(|e| {
+            tracing::warn!(error = %e, "cannot listen for SIGHUP; tokens reload only on restart")
+        })
+        .ok()
+}
+
+/// No SIGHUP off Unix.
+#[cfg(not(unix))]
+fn listen_for_hangup() -> Hangup {}
+
 /// On every SIGHUP, the tokens file read again (logged; a file that does not read, or
-/// holds no token, keeps the tokens in use). Listening is also what keeps SIGHUP from
-/// ending the process, its default action.
-async fn reload_on_hangup(tokens: Option<Arc<TokenStore>>) {
+/// holds no token, keeps the tokens in use).
+async fn reload_on_hangup(hangup: Hangup, tokens: Option<Arc<TokenStore>>) {
     #[cfg(unix)]
     {
-        use tokio::signal::unix::{signal, SignalKind};
-        let mut hangup = match signal(SignalKind::hangup()) {
-            Ok(s) => s,
-            Err(e) => {
-                tracing::warn!(error = %e, "cannot listen for SIGHUP; tokens reload only on restart");
-                return;
-            }
-        };
+        let Some(mut hangup) = hangup else { return };
         while hangup.recv().await.is_some() {
             match &tokens {
                 None => tracing::info!("SIGHUP: authentication is off, nothing to reload"),
@@ -434,7 +453,7 @@ async fn reload_on_hangup(tokens: Option<Arc<TokenStore>>) {
         }
     }
     #[cfg(not(unix))]
-    let _ = tokens;
+    let _ = (hangup, tokens);
 }
 
 /// Resolves on SIGINT or SIGTERM.

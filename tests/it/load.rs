@@ -364,7 +364,10 @@ async fn sighup_reloads_the_tokens_and_a_bad_file_keeps_them() {
             }
             std::thread::sleep(Duration::from_millis(10));
         }
-        panic!("not logged: {what}");
+        panic!(
+            "not logged: {what}; the log: {:?}",
+            served.log.lock().unwrap()
+        );
     };
     assert_eq!(models_with("second").await, StatusCode::UNAUTHORIZED);
     std::fs::write(&file, "first\nsecond\n").unwrap();
