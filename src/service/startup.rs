@@ -49,7 +49,7 @@ pub struct Application {
     health: Option<(TcpListener, Router)>,
     /// SIGHUP, listened for from `build` on: a hang-up that comes once the service
     /// says it is serving reloads the tokens and never meets the default action (end).
-    hangup: Hangup,
+    hangup: crate::service::app::tokens::Hangup,
 }
 
 /// Most connections the probes' listener keeps open: kubelets and scrapers open a few.
@@ -321,7 +321,7 @@ impl Application {
             None => None,
         };
         Ok(Application {
-            hangup: listen_for_hangup(),
+            hangup: crate::service::app::tokens::listen_for_hangup(),
             health,
             listener,
             router,
@@ -375,7 +375,10 @@ impl Application {
             tokio::time::sleep(drain).await;
             tracing::info!("closing the listener; finishing in-flight requests");
         };
-        let hangup = tokio::spawn(reload_on_hangup(self.hangup, self.state.tokens.clone()));
+        let hangup = tokio::spawn(crate::service::app::tokens::reload_on_hangup(
+            self.hangup,
+            self.state.tokens.clone(),
+        ));
         // The probes' listener answers until the main one has drained: through the
         // drain, `/readyz` says 503 there too.
         let (served_tx, served_rx) = tokio::sync::oneshot::channel::<()>();
@@ -404,56 +407,6 @@ impl Application {
         hangup.abort();
         result
     }
-}
-
-/// The SIGHUP stream (`None`: it could not be listened for, which was logged).
-#[cfg(unix)]
-type Hangup = Option<tokio::signal::unix::Signal>;
-/// No SIGHUP off Unix.
-#[cfg(not(unix))]
-type Hangup = ();
-
-/// Listens for SIGHUP; listening is also what keeps it from ending the process, its
-/// default action.
-#[cfg(unix)]
-fn listen_for_hangup() -> Hangup {
-    use tokio::signal::unix::{signal, SignalKind};
-    signal(SignalKind::hangup())
-        .map_err(|e| {
-            tracing::warn!(error = %e, "cannot listen for SIGHUP; tokens reload only on restart")
-        })
-        .ok()
-}
-
-/// No SIGHUP off Unix.
-#[cfg(not(unix))]
-fn listen_for_hangup() -> Hangup {}
-
-/// On every SIGHUP, the tokens file read again (logged; a file that does not read, or
-/// holds no token, keeps the tokens in use).
-async fn reload_on_hangup(hangup: Hangup, tokens: Option<Arc<TokenStore>>) {
-    #[cfg(unix)]
-    {
-        let Some(mut hangup) = hangup else { return };
-        while hangup.recv().await.is_some() {
-            match &tokens {
-                None => tracing::info!("SIGHUP: authentication is off, nothing to reload"),
-                Some(store) => match store.reload() {
-                    Ok(n) => tracing::info!(
-                        tokens = n,
-                        file = ?store.file(),
-                        "SIGHUP: tokens reloaded"
-                    ),
-                    Err(why) => tracing::warn!(
-                        %why,
-                        "SIGHUP: tokens not reloaded; the tokens in use stay"
-                    ),
-                },
-            }
-        }
-    }
-    #[cfg(not(unix))]
-    let _ = (hangup, tokens);
 }
 
 /// Resolves on SIGINT or SIGTERM.

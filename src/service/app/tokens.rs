@@ -1,5 +1,5 @@
 //! The accepted bearer tokens, kept as SHA-256 hashes and compared in constant time,
-//! and their store, which reads the tokens file again on `SIGHUP`.
+//! their store, which reads the tokens file again on `SIGHUP`, and the listener for it.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, RwLock};
@@ -111,4 +111,54 @@ fn read(file: Option<&Path>, token: Option<&str>) -> Result<Tokens, String> {
         return Err("authentication is configured but no token was given".into());
     }
     Ok(tokens)
+}
+
+/// The SIGHUP stream (`None`: it could not be listened for, which was logged).
+#[cfg(unix)]
+pub type Hangup = Option<tokio::signal::unix::Signal>;
+/// No SIGHUP off Unix.
+#[cfg(not(unix))]
+pub type Hangup = ();
+
+/// Listens for SIGHUP; listening is also what keeps it from ending the process, its
+/// default action.
+#[cfg(unix)]
+pub fn listen_for_hangup() -> Hangup {
+    use tokio::signal::unix::{signal, SignalKind};
+    signal(SignalKind::hangup())
+        .map_err(|e| {
+            tracing::warn!(error = %e, "cannot listen for SIGHUP; tokens reload only on restart")
+        })
+        .ok()
+}
+
+/// No SIGHUP off Unix.
+#[cfg(not(unix))]
+pub fn listen_for_hangup() -> Hangup {}
+
+/// On every SIGHUP, the tokens file read again (logged; a file that does not read, or
+/// holds no token, keeps the tokens in use).
+pub async fn reload_on_hangup(hangup: Hangup, tokens: Option<Arc<TokenStore>>) {
+    #[cfg(unix)]
+    {
+        let Some(mut hangup) = hangup else { return };
+        while hangup.recv().await.is_some() {
+            match &tokens {
+                None => tracing::info!("SIGHUP: authentication is off, nothing to reload"),
+                Some(store) => match store.reload() {
+                    Ok(n) => tracing::info!(
+                        tokens = n,
+                        file = ?store.file(),
+                        "SIGHUP: tokens reloaded"
+                    ),
+                    Err(why) => tracing::warn!(
+                        %why,
+                        "SIGHUP: tokens not reloaded; the tokens in use stay"
+                    ),
+                },
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = (hangup, tokens);
 }
