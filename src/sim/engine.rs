@@ -21,8 +21,10 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use super::action::Command;
+use super::allocation::Allocation;
 use super::clearance::StepStart;
 use super::events::{Event, Outcome};
+use super::observation::ObsLayout;
 use super::randomise::sample_situation;
 use super::reward::{potential, step_reward};
 pub use super::rules::update_jamming_quietly;
@@ -92,7 +94,14 @@ pub struct Env {
     /// mid-mission (so that a plan's step-indexed offsets count from its own start).
     #[serde(default)]
     started_at: u32,
+    /// The `strike` allocation the `unit_target` layout shows the policy: proposed at
+    /// every start, replaced by the planner's search ([`Env::set_allocation`]).
+    #[serde(default)]
+    allocation: Option<Allocation>,
 }
+
+/// Spread of the log-normal factor on the allocation's costs at a training start.
+pub const ALLOCATION_NOISE: f64 = 0.3;
 
 impl Env {
     /// A new environment at the nominal start (call `reset` before stepping).
@@ -115,6 +124,9 @@ impl Env {
                 }
             }
         };
+        if let Some(a) = mission.allocation() {
+            env.allocation = Some(a.clone());
+        }
         let obs = env.observe();
         (env, obs, info)
     }
@@ -125,6 +137,7 @@ impl Env {
         self.state = state;
         self.potential = potential(&self.scenario, &self.state);
         self.done = false;
+        self.propose_allocation(None);
     }
 
     /// An environment started at `situation` without the start's check: for
@@ -146,9 +159,32 @@ impl Env {
             potential: 0.0,
             done: false,
             started_at: 0,
+            allocation: None,
         };
         env.potential = potential(&env.scenario, &env.state);
         env
+    }
+
+    /// Under the `unit_target` layout, the allocation proposed for the current state
+    /// (`noise`: a candidate off the proposal); no allocation under any other.
+    fn propose_allocation(&mut self, noise: Option<(&mut Rng, f64)>) {
+        self.allocation = (self.scenario.observation == ObsLayout::UnitTarget)
+            .then(|| Allocation::propose(&self.scenario, &self.state, noise));
+    }
+
+    /// The allocation the observation shows (the `unit_target` layout's).
+    pub fn allocation(&self) -> Option<&Allocation> {
+        self.allocation.as_ref()
+    }
+
+    /// Flies on under `allocation` (the planner's search candidates); refused, `false`,
+    /// unless the layout reads one and its units match the scenario's.
+    pub fn set_allocation(&mut self, allocation: Allocation) -> bool {
+        let fits = allocation.fits(&self.scenario);
+        if fits {
+            self.allocation = Some(allocation);
+        }
+        fits
     }
 
     /// The scenario.
@@ -180,6 +216,12 @@ impl Env {
         let situation =
             sample_situation(&self.scenario, self.scenario.randomisation, &mut self.rng);
         let info = self.begin(&situation);
+        if self.allocation.is_some() {
+            // Training's variety: every start's allocation a little off the proposal,
+            // as the planner's searched candidates are.
+            let noise = Some((&mut self.rng, ALLOCATION_NOISE));
+            self.allocation = Some(Allocation::propose(&self.scenario, &self.state, noise));
+        }
         (self.observe(), info)
     }
 
@@ -218,6 +260,7 @@ impl Env {
         update_jamming(&self.scenario, &mut self.state, &mut events);
         self.potential = potential(&self.scenario, &self.state);
         self.done = false;
+        self.propose_allocation(None);
         Info {
             step: 0,
             events,
@@ -236,7 +279,7 @@ impl Env {
     pub fn observe_into(&self, out: &mut [f32]) {
         self.scenario
             .observation
-            .write(&self.scenario, &self.state, out);
+            .write(&self.scenario, &self.state, self.allocation.as_ref(), out);
     }
 
     /// Gymnasium `step`: the rules of the module docs, in their order. Stepping an

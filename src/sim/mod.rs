@@ -21,6 +21,7 @@
 //! * [`vec_env`] — many environments stepped together, with auto-reset.
 
 pub mod action;
+pub mod allocation;
 pub mod bound;
 pub mod clearance;
 pub mod engine;

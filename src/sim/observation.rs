@@ -24,11 +24,14 @@
 //!   ([`super::unit_obs`]): a model takes rows (`obs [N, row]`, `N` = environments ×
 //!   UAVs) and answers one heading and speed per row, so one network flies a `strike`
 //!   package of any size.
+//! * `unit_target` v1 — `unit`, each row about its pair's current target under the
+//!   episode's [`super::allocation::Allocation`] rather than its nearest SAM.
 
 use serde::{Deserialize, Serialize};
 
 use nalgebra::Vector2;
 
+use super::allocation::Allocation;
 use super::scenario::Scenario;
 use super::state::State;
 use super::unit_obs::{self, UNIT_ROW};
@@ -47,6 +50,8 @@ pub enum ObsLayout {
     EgoFlight,
     /// One row per UAV, entities as sorted tokens: any package size.
     Unit,
+    /// `unit`, each row about its pair's target under the episode's allocation.
+    UnitTarget,
 }
 
 impl ObsLayout {
@@ -58,6 +63,7 @@ impl ObsLayout {
             ObsLayout::Ego => "ego",
             ObsLayout::EgoFlight => "ego_flight",
             ObsLayout::Unit => "unit",
+            ObsLayout::UnitTarget => "unit_target",
         }
     }
 
@@ -74,6 +80,7 @@ impl ObsLayout {
             "ego" => ObsLayout::Ego,
             "ego_flight" => ObsLayout::EgoFlight,
             "unit" => ObsLayout::Unit,
+            "unit_target" => ObsLayout::UnitTarget,
             _ => return None,
         };
         (layout.version() == version).then_some(layout)
@@ -87,7 +94,7 @@ impl ObsLayout {
             ObsLayout::Markov => nu * (2 + 3 * ns + 2) + ns * 8,
             ObsLayout::Ego => nu * (3 + 4 + 2 * (nu - 1)) + ns * 6,
             ObsLayout::EgoFlight => nu * (3 + 4 + 2 * (nu - 1) + 4) + ns * 6,
-            ObsLayout::Unit => nu * UNIT_ROW,
+            ObsLayout::Unit | ObsLayout::UnitTarget => nu * UNIT_ROW,
         }
     }
 
@@ -95,7 +102,7 @@ impl ObsLayout {
     /// `unit`, else one (the whole observation is the row).
     pub fn rows(self, scenario: &Scenario) -> usize {
         match self {
-            ObsLayout::Unit => scenario.uavs.len(),
+            ObsLayout::Unit | ObsLayout::UnitTarget => scenario.uavs.len(),
             _ => 1,
         }
     }
@@ -165,7 +172,7 @@ impl ObsLayout {
                     sam_names(&mut names, j, false);
                 }
             }
-            ObsLayout::Unit => {
+            ObsLayout::Unit | ObsLayout::UnitTarget => {
                 let row = unit_obs::row_names();
                 for i in 0..scenario.uavs.len() {
                     names.extend(row.iter().map(|f| format!("{}_{f}", uav(i))));
@@ -179,7 +186,14 @@ impl ObsLayout {
     ///
     /// Long because it is one `match` arm per layout, each the layout's feature list
     /// in order (the names of [`ObsLayout::feature_names`] line for line).
-    pub fn write(self, scenario: &Scenario, state: &State, out: &mut [f32]) {
+    /// `alloc` is the episode's allocation, which only `unit_target` reads.
+    pub fn write(
+        self,
+        scenario: &Scenario,
+        state: &State,
+        alloc: Option<&Allocation>,
+        out: &mut [f32],
+    ) {
         debug_assert_eq!(out.len(), self.dim(scenario));
         let l = scenario.map_size_km;
         let mut k = 0;
@@ -262,7 +276,8 @@ impl ObsLayout {
                 }
                 sam_features(scenario, state, false, &mut put);
             }
-            ObsLayout::Unit => unit_obs::write(scenario, state, out),
+            ObsLayout::Unit => unit_obs::write(scenario, state, None, out),
+            ObsLayout::UnitTarget => unit_obs::write(scenario, state, alloc, out),
         }
     }
 }

@@ -227,7 +227,7 @@ impl Scenario {
         self.name = format!("{}{FIXED_WING_SUFFIX}", self.name);
         self.flight = Some(FlightLimits::jet_uav());
         self.action_frame = ActionFrame::Turn;
-        if self.observation != ObsLayout::Unit {
+        if !matches!(self.observation, ObsLayout::Unit | ObsLayout::UnitTarget) {
             self.observation = ObsLayout::EgoFlight;
         }
         self.start_margin_km = self.start_margin_km.max(8.0);

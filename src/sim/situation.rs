@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::action::{wrap_pi, Command};
+use super::allocation::Allocation;
 use super::scenario::{Scenario, UavRole};
 use super::state::{SamState, State, UavState};
 use crate::fields::FieldErrors;
@@ -345,6 +346,9 @@ pub struct Mission {
     scenario: Scenario,
     situation: Situation,
     resumed: Option<State>,
+    /// The allocation to fly under (the `unit_target` layout's; `None`: the proposal
+    /// for the start), fitted to the scenario when set.
+    allocation: Option<Allocation>,
 }
 
 impl Mission {
@@ -362,6 +366,7 @@ impl Mission {
             scenario,
             situation,
             resumed: None,
+            allocation: None,
         })
     }
 
@@ -383,6 +388,7 @@ impl Mission {
             situation: now.situation(),
             scenario,
             resumed: Some(state),
+            allocation: None,
         })
     }
 
@@ -404,5 +410,19 @@ impl Mission {
     /// The start.
     pub fn situation(&self) -> &Situation {
         &self.situation
+    }
+
+    /// The allocation its rollouts fly under, when one was chosen.
+    pub fn allocation(&self) -> Option<&Allocation> {
+        self.allocation.as_ref()
+    }
+
+    /// The same mission flown under `allocation` (the planner's chosen one); `None`
+    /// unless the scenario's layout reads one and the allocation fits its units.
+    pub fn with_allocation(&self, allocation: Allocation) -> Option<Mission> {
+        allocation.fits(&self.scenario).then(|| Mission {
+            allocation: Some(allocation),
+            ..self.clone()
+        })
     }
 }

@@ -24,9 +24,16 @@
 //! * the package (4): live SAMs/10, live fighters/10, step/step cap, 1.
 //!
 //! A lost UAV's row is zero but for its role (its actions are ignored).
+//!
+//! `unit_target` v1 is the same row under an [`Allocation`]: the frame, the first SAM
+//! token and every `dist_to_my_sam` are about the row's target (its pair's current
+//! SAM) rather than its nearest SAM, the units of its pair come first among the UAV
+//! tokens, and `package_bias` is 1 when the row has a target, 0 when it has none (a
+//! fighter out of weapons). Same length and names: a `unit` network fine-tunes on it.
 
 use nalgebra::Vector2;
 
+use super::allocation::Allocation;
 use super::scenario::{Scenario, UavRole};
 use super::state::State;
 
@@ -102,12 +109,21 @@ pub fn row_names() -> Vec<String> {
     names
 }
 
-/// Writes every UAV's row of `state` into `out` (`uavs × UNIT_ROW`).
-pub fn write(scenario: &Scenario, state: &State, out: &mut [f32]) {
+/// Writes every UAV's row of `state` into `out` (`uavs × UNIT_ROW`). With an
+/// allocation (the `unit_target` layout), a row's frame, first SAM token and
+/// `dist_to_my_sam` are its pair's current target's instead of its nearest SAM's, its
+/// pair's other units come first among the UAV tokens, and `package_bias` says whether
+/// it has a target (1) or not (0); without one, the `unit` layout.
+pub fn write(scenario: &Scenario, state: &State, alloc: Option<&Allocation>, out: &mut [f32]) {
     debug_assert_eq!(out.len(), scenario.uavs.len() * UNIT_ROW);
     out.iter_mut().for_each(|v| *v = 0.0);
+    let pairs: Option<Vec<(Option<usize>, Option<usize>)>> = alloc.map(|a| {
+        (0..scenario.uavs.len())
+            .map(|i| (a.target(scenario, state, i), a.leader(scenario, state, i)))
+            .collect()
+    });
     for (i, row) in out.chunks_exact_mut(UNIT_ROW).enumerate() {
-        write_row(scenario, state, i, row);
+        write_row(scenario, state, pairs.as_deref(), i, row);
     }
 }
 
@@ -145,9 +161,15 @@ fn nearest_outside(
         .unwrap_or(1.0)
 }
 
-/// Row `i`. Long because it is the layout's feature list in order, line for line with
+/// Row `i`; `pairs` holds every UAV's target and leader under an allocation. Long because it is the layout's feature list in order, line for line with
 /// [`row_names`].
-fn write_row(scenario: &Scenario, state: &State, i: usize, row: &mut [f32]) {
+fn write_row(
+    scenario: &Scenario,
+    state: &State,
+    pairs: Option<&[(Option<usize>, Option<usize>)]>,
+    i: usize,
+    row: &mut [f32],
+) {
     let (u, spec) = (&state.uavs[i], &scenario.uavs[i]);
     let s = UNIT_SCALE_KM;
     let l = scenario.map_size_km;
@@ -162,7 +184,11 @@ fn write_row(scenario: &Scenario, state: &State, i: usize, row: &mut [f32]) {
     if !u.alive {
         return;
     }
-    let nearest = state.nearest_live_sam(u.pos);
+    let (target, leader) = pairs.map_or((None, None), |p| p[i]);
+    let nearest = match target {
+        Some(j) => Some((j, (state.sams[j].pos - u.pos).norm())),
+        None => state.nearest_live_sam(u.pos),
+    };
     let dir = match nearest {
         Some((j, d)) if d > 1e-9 => (state.sams[j].pos - u.pos) / d,
         _ => Vector2::new(1.0, 0.0),
@@ -180,7 +206,7 @@ fn write_row(scenario: &Scenario, state: &State, i: usize, row: &mut [f32]) {
     put(c.speed_mps / spec.max_speed_mps);
     put(edge(u.pos, c.direction(), l));
     put(u.weapons.map_or(1.0, |w| w as f64 / 4.0));
-    // The nearest live SAMs, nearest first (ties: lower index).
+    // The target first, then the nearest live SAMs, nearest first (ties: lower index).
     let mut sams: Vec<(f64, usize)> = state
         .sams
         .iter()
@@ -188,7 +214,12 @@ fn write_row(scenario: &Scenario, state: &State, i: usize, row: &mut [f32]) {
         .filter(|(_, x)| x.alive)
         .map(|(j, x)| ((x.pos - u.pos).norm(), j))
         .collect();
-    sams.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    sams.sort_by(|a, b| {
+        (Some(b.1) == target)
+            .cmp(&(Some(a.1) == target))
+            .then(a.0.total_cmp(&b.0))
+            .then(a.1.cmp(&b.1))
+    });
     for t in 0..SAM_TOKENS {
         let Some(&(d, j)) = sams.get(t) else {
             (0..SAM_FEATURES).for_each(|_| put(0.0));
@@ -209,7 +240,8 @@ fn write_row(scenario: &Scenario, state: &State, i: usize, row: &mut [f32]) {
         put(nearest_outside(scenario, state, i, UavRole::Fighter, x.pos));
         put(nearest_outside(scenario, state, i, UavRole::Jammer, x.pos));
     }
-    // The nearest other live UAVs, nearest first (ties: lower index).
+    // The pair's other units first, then the nearest other live UAVs, nearest first
+    // (ties: lower index).
     let mut others: Vec<(f64, usize)> = state
         .uavs
         .iter()
@@ -217,7 +249,13 @@ fn write_row(scenario: &Scenario, state: &State, i: usize, row: &mut [f32]) {
         .filter(|(k, o)| *k != i && o.alive)
         .map(|(k, o)| ((o.pos - u.pos).norm(), k))
         .collect();
-    others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let partner = |k: usize| leader.is_some() && pairs.is_some_and(|p| p[k].1 == leader);
+    others.sort_by(|a, b| {
+        partner(b.1)
+            .cmp(&partner(a.1))
+            .then(a.0.total_cmp(&b.0))
+            .then(a.1.cmp(&b.1))
+    });
     let my_sam = nearest.map(|(j, _)| state.sams[j].pos);
     for t in 0..UAV_TOKENS {
         let Some(&(d, o)) = others.get(t) else {
@@ -246,7 +284,11 @@ fn write_row(scenario: &Scenario, state: &State, i: usize, row: &mut [f32]) {
     put(sams.len() as f64 / 10.0);
     put(live(UavRole::Fighter) / 10.0);
     put(state.step as f64 / scenario.max_steps.max(1) as f64);
-    put(1.0);
+    put(if pairs.is_none() || target.is_some() {
+        1.0
+    } else {
+        0.0
+    });
 }
 
 /// How far from `p` along the unit vector `dir` the square map [0, l]² ends, /scale,

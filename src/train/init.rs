@@ -9,6 +9,7 @@ use super::config::TrainConfig;
 use super::stats::RunningStats;
 use crate::policy::network::ActorCritic;
 use crate::rng::Rng;
+use crate::sim::observation::ObsLayout;
 
 /// What a fine-tuning run needs of its source run.
 pub struct Source<'a> {
@@ -57,7 +58,10 @@ pub fn initial_from(
             src.cfg.num_rounds()
         ));
     }
-    if src.cfg.observation != cfg.observation {
+    // `unit_target` is `unit` about a row's target: a `unit` network fine-tunes on it.
+    let widens_to_target =
+        src.cfg.observation == ObsLayout::Unit && cfg.observation == ObsLayout::UnitTarget;
+    if src.cfg.observation != cfg.observation && !widens_to_target {
         p.push(format!(
             "its observation is `{}`, this run's `{}`",
             src.cfg.observation.name(),

@@ -1,5 +1,6 @@
 //! All integration tests compile into this one binary (one link, not one per file).
 
+mod allocation;
 mod api;
 mod bad_input;
 mod batching;

@@ -5,6 +5,7 @@
 
 use std::time::Instant;
 
+use super::allocate;
 use super::options::{
     Actions, JobExtras, Prior, SearchMode, SearchOptions, SearchReport, Searched,
 };
@@ -65,7 +66,20 @@ impl SearchJob {
             }
             Actions::Mean(o) => (o, Base::Policy, Post::None),
         };
-        let det = Recorder::new(&mission, base, post, cancel.clone());
+        // The allocation level first, when the layout has one and the mode searches.
+        let stage = if opts.mode != SearchMode::None
+            && opts.prior != Prior::None
+            && matches!(base, Base::Policy)
+            && allocate::applies(&mission)
+        {
+            let candidates = allocate::candidates(&mission, opts.seed);
+            Stage::Allocate(
+                allocate::flights(&mission, &candidates, cancel.clone()),
+                candidates,
+            )
+        } else {
+            Stage::Det(Recorder::new(&mission, base, post, cancel.clone()))
+        };
         SearchJob {
             mission,
             log_std,
@@ -76,7 +90,7 @@ impl SearchJob {
             t0: None,
             incumbent: None,
             robustness: None,
-            stage: Stage::Det(det),
+            stage,
         }
     }
 
@@ -167,6 +181,19 @@ impl SearchJob {
     /// Moves on from a stage whose stepper is done.
     pub(super) fn advance(&mut self, stage: Stage) -> Stage {
         match stage {
+            Stage::Allocate(run, mut candidates) => {
+                let (summaries, _) = run.into_parts();
+                let best = candidates.swap_remove(allocate::best(&summaries));
+                if let Some(m) = self.mission.with_allocation(best) {
+                    self.mission = m;
+                }
+                Stage::Det(Recorder::new(
+                    &self.mission,
+                    Base::Policy,
+                    Post::None,
+                    self.cancel.clone(),
+                ))
+            }
             Stage::Det(r) => {
                 let det = r.into_plan().expect("done");
                 self.after_det(det)
@@ -236,6 +263,7 @@ impl SearchJob {
     /// The stepper of the current stage.
     fn current(&mut self) -> Option<&mut dyn Stepper> {
         match &mut self.stage {
+            Stage::Allocate(run, _) => Some(run),
             Stage::Det(r) | Stage::Fly(r, _) => Some(r),
             Stage::Iter(_, IterStage::Candidates(run)) => Some(run.as_mut()),
             Stage::Iter(_, IterStage::Ranking(r)) => match &mut r.eval {
@@ -269,6 +297,7 @@ impl Stepper for SearchJob {
 
     fn pending_envs(&self) -> Vec<&Env> {
         match &self.stage {
+            Stage::Allocate(run, _) => run.pending_envs(),
             Stage::Det(r) | Stage::Fly(r, _) => r.pending_envs(),
             Stage::Iter(_, IterStage::Candidates(run)) => run.pending_envs(),
             Stage::Iter(_, IterStage::Ranking(r)) => match &r.eval {

@@ -35,6 +35,8 @@
 //! Files import down this list, never up; this module only declares and re-exports.
 //! * [`options`] — the vocabulary: [`SearchMode`], [`Prior`], [`SearchOptions`], and
 //!   what a search reports ([`SearchReport`], [`Searched`]).
+//! * [`allocate`] — the allocation level of a `strike` plan: candidate allocations
+//!   flown by the policy, the simulator judging.
 //! * [`cem`] — the cross-entropy maths: the rank key, the offsets' distribution and
 //!   the sampler that draws a candidate's offsets as it flies.
 //! * [`stages`] — the data of [`SearchJob`] and of its stages.
@@ -42,6 +44,7 @@
 //! * [`job`] — the stage machine of [`SearchJob`], and [`plan_with_search`], which
 //!   drives one.
 
+pub mod allocate;
 pub mod cem;
 pub mod iterate;
 pub mod job;

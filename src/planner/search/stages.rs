@@ -74,6 +74,8 @@ pub(super) enum AfterFly {
 }
 
 pub(super) enum Stage {
+    /// The allocation level's candidates (`unit_target`), flying in lockstep.
+    Allocate(Lockstep<Unchanged>, Vec<crate::sim::allocation::Allocation>),
     Det(Recorder),
     Iter(Box<Cem>, IterStage),
     Fly(Recorder, AfterFly),
