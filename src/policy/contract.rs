@@ -106,7 +106,7 @@ pub enum ContractError {
     UnknownContract(String),
     /// The observation layout (or its version) is unknown.
     #[error(
-        "observation layout `{name}` version {version} is unknown (known: paper v1, markov v1, ego v1, ego_flight v1)"
+        "observation layout `{name}` version {version} is unknown (known: paper v1, markov v1, ego v1, ego_flight v1, unit v1, unit_target v1)"
     )]
     UnknownLayout {
         /// Layout name.

@@ -26,7 +26,7 @@ use super::clearance::StepStart;
 use super::events::{Event, Outcome};
 use super::observation::ObsLayout;
 use super::randomise::sample_situation;
-use super::reward::{potential, step_reward};
+use super::reward::{potential, potential_under, step_reward};
 pub use super::rules::update_jamming_quietly;
 use super::rules::{self, update_jamming};
 use super::scenario::Scenario;
@@ -126,6 +126,7 @@ impl Env {
         };
         if let Some(a) = mission.allocation() {
             env.allocation = Some(a.clone());
+            env.potential = env.potential_now();
         }
         let obs = env.observe();
         (env, obs, info)
@@ -135,9 +136,9 @@ impl Env {
     fn resume_checked(&mut self, state: State) {
         self.started_at = state.step;
         self.state = state;
-        self.potential = potential(&self.scenario, &self.state);
         self.done = false;
         self.propose_allocation(None);
+        self.potential = self.potential_now();
     }
 
     /// An environment started at `situation` without the start's check: for
@@ -172,6 +173,11 @@ impl Env {
             .then(|| Allocation::propose(&self.scenario, &self.state, noise));
     }
 
+    /// The shaping potential Φ of the current state, under its allocation if any.
+    pub fn potential_now(&self) -> f64 {
+        potential_under(&self.scenario, &self.state, self.allocation.as_ref())
+    }
+
     /// The allocation the observation shows (the `unit_target` layout's).
     pub fn allocation(&self) -> Option<&Allocation> {
         self.allocation.as_ref()
@@ -183,6 +189,7 @@ impl Env {
         let fits = allocation.fits(&self.scenario);
         if fits {
             self.allocation = Some(allocation);
+            self.potential = self.potential_now();
         }
         fits
     }
@@ -221,6 +228,7 @@ impl Env {
             // as the planner's searched candidates are.
             let noise = Some((&mut self.rng, ALLOCATION_NOISE));
             self.allocation = Some(Allocation::propose(&self.scenario, &self.state, noise));
+            self.potential = self.potential_now();
         }
         (self.observe(), info)
     }
@@ -258,9 +266,9 @@ impl Env {
         // carry step 0.
         let mut events = Vec::new();
         update_jamming(&self.scenario, &mut self.state, &mut events);
-        self.potential = potential(&self.scenario, &self.state);
         self.done = false;
         self.propose_allocation(None);
+        self.potential = self.potential_now();
         Info {
             step: 0,
             events,
@@ -322,7 +330,7 @@ impl Env {
         }
         let terminated = matches!(outcome, Some(Outcome::Success | Outcome::Failure { .. }));
         let truncated = matches!(outcome, Some(Outcome::Truncated));
-        let new_potential = potential(sc, st);
+        let new_potential = potential_under(sc, st, self.allocation.as_ref());
         let reward = step_reward(sc, st, outcome.as_ref(), self.potential, new_potential);
         self.potential = new_potential;
         self.done = terminated || truncated;

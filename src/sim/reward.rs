@@ -21,6 +21,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::allocation::Allocation;
 use super::events::Outcome;
 use super::scenario::{Family, Scenario, UavRole};
 use super::state::State;
@@ -127,8 +128,15 @@ pub fn shaping_ring(scenario: &Scenario, state: &State, uav: usize, sam: usize) 
 /// with decoys, for every live SAM whose fighters are all staged. Zero once no SAM
 /// lives.
 pub fn potential(scenario: &Scenario, state: &State) -> f64 {
+    potential_under(scenario, state, None)
+}
+
+/// [`potential`] under the episode's allocation (the `unit_target` layout's): in the
+/// `strike` family each UAV's distance term is to its target's ring rather than its
+/// nearest SAM's, so that the shaping pulls where the observation points.
+pub fn potential_under(scenario: &Scenario, state: &State, alloc: Option<&Allocation>) -> f64 {
     if scenario.family == Family::Strike {
-        return strike_potential(scenario, state);
+        return strike_potential(scenario, state, alloc);
     }
     let l = scenario.map_size_km;
     let mut phi = 0.0;
@@ -148,7 +156,11 @@ pub fn potential(scenario: &Scenario, state: &State) -> f64 {
         if !u.alive {
             continue;
         }
-        if let Some((j, d)) = state.nearest_live_sam(u.pos) {
+        let goal = match alloc.and_then(|a| a.target(scenario, state, i)) {
+            Some(j) => Some((j, (state.sams[j].pos - u.pos).norm())),
+            None => state.nearest_live_sam(u.pos),
+        };
+        if let Some((j, d)) = goal {
             let (lo, hi) = shaping_ring(scenario, state, i, j);
             phi -= ring_distance(d, lo, hi) / l;
         }
@@ -160,7 +172,7 @@ pub fn potential(scenario: &Scenario, state: &State) -> f64 {
 /// live UAVs, the phase bonuses over the SAMs) so that Φ stays within about ±1 whatever
 /// the package's size, plus [`KILL_BONUS`] / SAMs for every destroyed SAM: striking a
 /// SAM raises Φ more than the UAVs that turn to the next, farther one lower it.
-pub fn strike_potential(scenario: &Scenario, state: &State) -> f64 {
+pub fn strike_potential(scenario: &Scenario, state: &State, alloc: Option<&Allocation>) -> f64 {
     let l = scenario.map_size_km;
     let ns = state.sams.len().max(1) as f64;
     let has_decoy = scenario.uavs.iter().any(|u| u.role == UavRole::Decoy);
@@ -182,7 +194,11 @@ pub fn strike_potential(scenario: &Scenario, state: &State) -> f64 {
         if !u.alive {
             continue;
         }
-        if let Some((j, d)) = state.nearest_live_sam(u.pos) {
+        let goal = match alloc.and_then(|a| a.target(scenario, state, i)) {
+            Some(j) => Some((j, (state.sams[j].pos - u.pos).norm())),
+            None => state.nearest_live_sam(u.pos),
+        };
+        if let Some((j, d)) = goal {
             let (lo, hi) = shaping_ring(scenario, state, i, j);
             dist += ring_distance(d, lo, hi) / l;
             live += 1;

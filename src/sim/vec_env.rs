@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::engine::{Env, EnvError};
 use super::events::Outcome;
-use super::reward::{potential, RewardKind};
+use super::reward::RewardKind;
 use super::scenario::{Scenario, UavRole};
 use super::situation::Situation;
 use super::state::State;
@@ -316,18 +316,14 @@ impl VecEnv {
         for (i, env) in self.envs.iter_mut().enumerate() {
             let shaping =
                 self.rules.potential_shaping && env.scenario().reward == RewardKind::Shaped;
-            let phi_old = if shaping {
-                potential(env.scenario(), env.state())
-            } else {
-                0.0
-            };
+            let phi_old = if shaping { env.potential_now() } else { 0.0 };
             let mut r = env.step(&actions[i * self.act_dim..(i + 1) * self.act_dim])?;
             let mut cut_short = false;
             // Failure's price: −1, less the potential held before it under
             // potential-based shaping (Φ is 0 at the terminal state).
             let fail = -1.0 - phi_old;
             if shaping {
-                let phi_new = potential(env.scenario(), env.state());
+                let phi_new = env.potential_now();
                 // The engine paid Φ(s') − Φ(s); this pays γΦ(s') − Φ(s), or −Φ(s) at the end.
                 r.reward -= phi_new * if r.terminated { 1.0 } else { 1.0 - self.gamma };
             }

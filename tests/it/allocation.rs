@@ -184,3 +184,58 @@ fn noisy_proposals_are_seeded_and_vary() {
         Allocation::propose(&sc, &st, None)
     );
 }
+
+#[test]
+fn the_planner_flies_the_best_allocation_and_plans_the_same_twice() {
+    use sead_planner::planner::search::{allocate, plan_with_search, SearchOptions};
+    use sead_planner::planner::{drive, Cancel};
+    use sead_planner::policy::network::{ActorCritic, NetShape};
+    use sead_planner::sim::randomise::sample_situation;
+    use sead_planner::sim::Mission;
+
+    let sc = targeted(sets()[1].0, 200.0);
+    let mut rng = Rng::seed_from_u64(3);
+    let shape = NetShape {
+        hidden: vec![16, 16],
+        shared: true,
+    };
+    let net = ActorCritic::new(
+        sc.policy_obs_dim(),
+        sc.policy_act_dim(),
+        &shape,
+        true,
+        &mut rng,
+    );
+    let situation = sample_situation(&sc, Randomisation::Wide, &mut rng);
+    let mission = Mission::new(sc.clone(), situation).unwrap();
+    let opts = SearchOptions {
+        candidates: 8,
+        iterations: 2,
+        seed: 9,
+        ..SearchOptions::default()
+    };
+    let plan = |m: &Mission| plan_with_search(m, &net, None, &opts, &Cancel::new()).unwrap();
+    let a = plan(&mission);
+    assert_eq!(a.plan, plan(&mission).plan, "seeded: the same plan twice");
+    // By hand: fly the candidates, take the best, and plan under it.
+    let candidates = allocate::candidates(&mission, opts.seed);
+    assert!(candidates.len() > 1 && candidates.len() <= allocate::ALLOCATION_CANDIDATES);
+    assert_eq!(
+        candidates[0],
+        Allocation::propose(&sc, Env::start(&mission).0.state(), None)
+    );
+    let mut flights = allocate::flights(&mission, &candidates, Cancel::new());
+    drive(&mut flights, &net).unwrap();
+    let best = allocate::best(&flights.into_parts().0);
+    let chosen = mission.with_allocation(candidates[best].clone()).unwrap();
+    assert!(!allocate::applies(&chosen));
+    assert_eq!(a.plan, plan(&chosen).plan);
+    // An allocation that does not fit is refused.
+    let mut wrong = candidates[0].clone();
+    wrong.lead.pop();
+    assert!(mission.with_allocation(wrong).is_none());
+    let mut plain = sc.clone();
+    plain.observation = ObsLayout::Unit;
+    let m = Mission::new(plain, mission.situation().clone()).unwrap();
+    assert!(m.with_allocation(candidates[0].clone()).is_none());
+}
