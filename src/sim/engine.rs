@@ -98,6 +98,10 @@ pub struct Env {
     /// every start, replaced by the planner's search ([`Env::set_allocation`]).
     #[serde(default)]
     allocation: Option<Allocation>,
+    /// Training's mixture of package sizes ([`Env::set_package_mixture`]): the chance
+    /// that a random start leaves each optional unit and SAM out. 0: none.
+    #[serde(default)]
+    package_mixture: f64,
 }
 
 /// Spread of the log-normal factor on the allocation's costs at a training start.
@@ -161,9 +165,57 @@ impl Env {
             done: false,
             started_at: 0,
             allocation: None,
+            package_mixture: 0.0,
         };
         env.potential = potential(&env.scenario, &env.state);
         env
+    }
+
+    /// Training's mixture of package sizes: from now on every random start leaves each
+    /// fighter but one, each SAM but one and each jammer or decoy out with chance `p`
+    /// (lost before the start; at least one jammer or decoy stays when there was one),
+    /// so that one run of fixed rows sees every smaller package, a decoy-only one among
+    /// them. Planning never sets it.
+    pub fn set_package_mixture(&mut self, p: f64) {
+        self.package_mixture = p.clamp(0.0, 1.0);
+    }
+
+    /// The random start's units and SAMs left out by [`Env::set_package_mixture`].
+    fn leave_units_out(&mut self) {
+        let p = self.package_mixture;
+        let sc = &self.scenario;
+        let st = &mut self.state;
+        let mut first_fighter = true;
+        let mut supports = Vec::new();
+        for (i, spec) in sc.uavs.iter().enumerate() {
+            let out = self.rng.uniform() < p;
+            match spec.role {
+                super::scenario::UavRole::Fighter => {
+                    if !first_fighter && out {
+                        st.uavs[i].alive = false;
+                    }
+                    first_fighter = false;
+                }
+                _ => {
+                    supports.push(i);
+                    if out {
+                        st.uavs[i].alive = false;
+                    }
+                }
+            }
+        }
+        if !supports.is_empty() && supports.iter().all(|&i| !st.uavs[i].alive) {
+            let k = (self.rng.uniform() * supports.len() as f64) as usize;
+            st.uavs[supports[k.min(supports.len() - 1)]].alive = true;
+        }
+        for j in 1..st.sams.len() {
+            if self.rng.uniform() < p {
+                st.sams[j].alive = false;
+            }
+        }
+        rules::update_jamming_quietly(sc, st);
+        self.propose_allocation(None);
+        self.potential = self.potential_now();
     }
 
     /// Under the `unit_target` layout, the allocation proposed for the current state
@@ -223,6 +275,9 @@ impl Env {
         let situation =
             sample_situation(&self.scenario, self.scenario.randomisation, &mut self.rng);
         let info = self.begin(&situation);
+        if self.package_mixture > 0.0 {
+            self.leave_units_out();
+        }
         if self.allocation.is_some() {
             // Training's variety: every start's allocation a little off the proposal,
             // as the planner's searched candidates are.

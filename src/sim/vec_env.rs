@@ -35,6 +35,9 @@ pub struct TrainingRules {
     /// Off: the engine's undiscounted Φ(s') − Φ(s), which keeps the potential earned
     /// before a terminal step.
     pub potential_shaping: bool,
+    /// Training's mixture of package sizes in one run of fixed rows: the chance that a
+    /// random start leaves each optional unit and SAM out ([`Env::set_package_mixture`]).
+    pub package_mixture: f64,
 }
 
 /// Failed starts a trainer replays: a share of the episodes that auto-reset start from
@@ -214,6 +217,9 @@ impl VecEnv {
 
     /// The same environments under training `rules`.
     pub fn with_rules(mut self, rules: TrainingRules) -> VecEnv {
+        for env in &mut self.envs {
+            env.set_package_mixture(rules.package_mixture);
+        }
         self.rules = rules;
         self
     }

@@ -1,6 +1,7 @@
 //! The `strike` allocation level (issue 26): the proposal's pairs and SAM orders, the
 //! targets re-decided by events, the `unit_target` rows about each pair's target, and
-//! the planner's search over allocations, seeded.
+//! the planner's search over allocations, seeded, and the training starts that leave units
+//! out (the mixture of package sizes).
 
 use sead_planner::rng::Rng;
 use sead_planner::sim::allocation::Allocation;
@@ -238,4 +239,51 @@ fn the_planner_flies_the_best_allocation_and_plans_the_same_twice() {
     plain.observation = ObsLayout::Unit;
     let m = Mission::new(plain, mission.situation().clone()).unwrap();
     assert!(m.with_allocation(candidates[0].clone()).is_none());
+}
+
+#[test]
+fn the_package_mixture_leaves_units_out_of_training_starts_only() {
+    use sead_planner::sim::vec_env::TrainingRules;
+    use sead_planner::sim::VecEnv;
+    let sc = targeted(sets()[1].0, 200.0);
+    let rules = TrainingRules {
+        package_mixture: 0.5,
+        ..TrainingRules::default()
+    };
+    let starts = |seed: u64| {
+        let mut venv = VecEnv::new(&sc, 64).unwrap().with_rules(rules.clone());
+        venv.reset(seed);
+        venv.envs()
+            .iter()
+            .map(|e| e.state().clone())
+            .collect::<Vec<_>>()
+    };
+    let all = starts(4);
+    assert_eq!(all, starts(4), "seeded");
+    let (mut fewer_uavs, mut fewer_sams, mut decoy_only) = (0, 0, 0);
+    for st in &all {
+        let live = |r: UavRole| {
+            (0..sc.uavs.len())
+                .filter(|&i| st.uavs[i].alive && sc.uavs[i].role == r)
+                .count()
+        };
+        assert!(live(UavRole::Fighter) >= 1);
+        assert!(live(UavRole::Jammer) + live(UavRole::Decoy) >= 1);
+        assert!(st.sams.iter().any(|s| s.alive));
+        fewer_uavs += usize::from(st.uavs.iter().any(|u| !u.alive));
+        fewer_sams += usize::from(st.sams.iter().any(|s| !s.alive));
+        decoy_only += usize::from(live(UavRole::Jammer) == 0);
+        // Nobody is jammed by a jammer left out.
+        if live(UavRole::Jammer) == 0 {
+            assert!(st.sams.iter().all(|s| !s.jammed));
+        }
+    }
+    assert!(fewer_uavs > 10 && fewer_sams > 10 && decoy_only > 10);
+    // Without the rule (and in planning, which never sets it) every unit starts.
+    let mut venv = VecEnv::new(&sc, 16).unwrap();
+    venv.reset(4);
+    assert!(venv
+        .envs()
+        .iter()
+        .all(|e| e.state().uavs.iter().all(|u| u.alive) && e.state().sams.iter().all(|s| s.alive)));
 }

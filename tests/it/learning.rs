@@ -245,6 +245,7 @@ fn training_rules_cut_unwinnable_episodes_short_and_pay_failure_exactly() {
         stop_unwinnable: true,
         step_cost: 0.0,
         potential_shaping: false,
+        package_mixture: 0.0,
     })
     .expect("the episode was cut short");
     assert!(end.cut_short && terminated);
@@ -270,6 +271,7 @@ fn training_rules_cut_unwinnable_episodes_short_and_pay_failure_exactly() {
         stop_unwinnable: false,
         step_cost: 0.0,
         potential_shaping: false,
+        package_mixture: 0.0,
     });
     assert_eq!(exact, -1.0);
     assert!(
@@ -291,6 +293,7 @@ fn exit_config() -> TrainConfig {
         stop_unwinnable: true,
         step_cost: 0.0,
         potential_shaping: false,
+        package_mixture: 0.0,
     };
     c.total_steps = 4 * 1024;
     c.eval_every = 2;
