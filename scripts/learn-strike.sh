@@ -6,7 +6,10 @@
 # the fixed-wing model on 4v2. Each stage starts from the one before (`--init-from`).
 # Runs go to runs/strike-*; the models to models/. Single-threaded and seeded: the same
 # commands give the same models on the same build.
-#   STAGES="4v2 6v4 12v8" FIXED_WING=1 scripts/learn-strike.sh
+# ALLOCATION=1 then trains the allocation level's policy (the `unit_target` layout, not
+# shipped): 4v2 from the 4v2 run, then the 6v4 mixture of package sizes, to
+# runs/strike-target-4v2 and runs/strike-mix-6v4 (docs/experiments.md, "(c′)").
+#   STAGES="4v2 6v4 12v8" FIXED_WING=1 ALLOCATION=0 scripts/learn-strike.sh
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -29,4 +32,10 @@ done
 if [ "${FIXED_WING:-1}" = 1 ]; then
   "$bin" train --config scripts/learn/strike/improve-fixed-wing.toml --out runs/strike-fixed-wing-4v2 --quiet --eval-episodes 200 \
     --export models/strike-fixed-wing.onnx --model-name strike-fixed-wing
+fi
+if [ "${ALLOCATION:-0}" = 1 ]; then
+  "$bin" train --config scripts/learn/strike/target-4v2.toml --out runs/strike-target-4v2 \
+    --init-from runs/strike-4v2 --quiet
+  "$bin" train --config scripts/learn/strike/target-mix-6v4.toml --out runs/strike-mix-6v4 \
+    --init-from runs/strike-target-4v2 --quiet
 fi
