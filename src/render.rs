@@ -392,6 +392,20 @@ fn package_legend(
 /// Rasterises an SVG document to PNG (feature `png`), with the system's fonts.
 #[cfg(feature = "png")]
 pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, String> {
+    pixmap_of(svg)?.encode_png().map_err(|e| e.to_string())
+}
+
+/// Rasterises an SVG document to its width, height and RGBA pixels, row by row
+/// (feature `png`): the pictures are opaque, so the premultiplied values are the plain
+/// ones. Gymnasium's `rgb_array` frames.
+#[cfg(feature = "png")]
+pub fn svg_to_rgba(svg: &str) -> Result<(u32, u32, Vec<u8>), String> {
+    let pixmap = pixmap_of(svg)?;
+    Ok((pixmap.width(), pixmap.height(), pixmap.take()))
+}
+
+#[cfg(feature = "png")]
+fn pixmap_of(svg: &str) -> Result<resvg::tiny_skia::Pixmap, String> {
     use std::sync::{Arc, OnceLock};
     static FONTS: OnceLock<Arc<resvg::usvg::fontdb::Database>> = OnceLock::new();
     let fonts = FONTS
@@ -414,5 +428,5 @@ pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, String> {
         resvg::tiny_skia::Transform::default(),
         &mut pixmap.as_mut(),
     );
-    pixmap.encode_png().map_err(|e| e.to_string())
+    Ok(pixmap)
 }

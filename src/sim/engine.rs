@@ -266,6 +266,12 @@ impl Env {
         self.done
     }
 
+    /// How the next random starts are drawn (Gymnasium's `reset` option
+    /// `randomise`): the scenario's randomisation, changed.
+    pub fn set_randomisation(&mut self, randomisation: super::scenario::Randomisation) {
+        self.scenario.randomisation = randomisation;
+    }
+
     /// Gymnasium `reset`: draws a start by the scenario's randomisation. With a seed the
     /// generator is re-seeded; without, it continues its stream.
     pub fn reset(&mut self, seed: Option<u64>) -> (Vec<f32>, Info) {

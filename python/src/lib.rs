@@ -1,0 +1,494 @@
+//! `sead_gym._sead`: the crate's own simulator for Python — not a re-implementation,
+//! the same `sim::Env` — as two classes the Python package wraps in Gymnasium's and
+//! PettingZoo's conventions (`sead_gym/`):
+//!
+//! * [`Env`] — one environment: `reset(seed, situation)`, `step(action)` with the
+//!   events and outcome as a JSON `info`, the observation contract (layout name and
+//!   version, action layout), the alive flags PettingZoo's agents follow, and the
+//!   project's SVG/PNG picture of the episode so far (its actions flown again);
+//! * [`VecEnv`] — N environments stepped in one call with the GIL released, numpy
+//!   arrays in and out, autoreset as Gymnasium 1.x's default (`NEXT_STEP`: the call
+//!   after an episode's end resets it and ignores its action).
+
+use numpy::ndarray::Array2;
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use sead_planner::planner::{plan_mission, Replay};
+use sead_planner::policy::contract::action_layout;
+use sead_planner::rng::Rng;
+use sead_planner::sim::observation::ObsLayout;
+use sead_planner::sim::{
+    ActionFrame, Env as SimEnv, Mission, Outcome, Package, Randomisation, Scenario, Situation,
+    StepResult,
+};
+
+/// Half-width of a `local` start, km (the trainer's default).
+const LOCAL_RADIUS_KM: f64 = 10.0;
+
+fn bad(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A snake_case name parsed as the serde form of `T` (a layout, an action frame).
+fn named<T: serde::de::DeserializeOwned>(what: &str, name: &str) -> PyResult<T> {
+    serde_json::from_value(serde_json::Value::String(name.into()))
+        .map_err(|_| bad(format!("unknown {what} `{name}`")))
+}
+
+/// The built-in scenario `name`, with what the caller changes: the observation layout,
+/// the action frame, the randomisation (`none`, `local`, `wide`), and for `strike` the
+/// package (fighters, jammers, decoys, SAMs) and the map's side.
+fn scenario_of(
+    name: &str,
+    observation: Option<&str>,
+    action_frame: Option<&str>,
+    randomise: Option<&str>,
+    package: Option<(usize, usize, usize, usize)>,
+    map_size_km: Option<f64>,
+) -> PyResult<Scenario> {
+    let mut sc =
+        Scenario::by_name(name).ok_or_else(|| bad(format!("unknown scenario `{name}`")))?;
+    if package.is_some() || map_size_km.is_some() {
+        if !name.starts_with("strike") {
+            return Err(bad("a package and a map side are for the strike scenarios"));
+        }
+        let (fighters, jammers, decoys, sams) = package.unwrap_or((2, 1, 1, 2));
+        let p = Package {
+            fighters,
+            jammers,
+            decoys,
+            sams,
+        };
+        let mut s = Scenario::strike(p, map_size_km.unwrap_or(sc.map_size_km));
+        if name.ends_with("fixed-wing") {
+            s = s.fixed_wing();
+        }
+        sc = s;
+    }
+    if let Some(o) = observation {
+        sc.observation = named::<ObsLayout>("observation layout", o)?;
+    }
+    if let Some(f) = action_frame {
+        sc.action_frame = named::<ActionFrame>("action frame", f)?;
+    }
+    if let Some(r) = randomise {
+        sc.randomisation = randomisation(r)?;
+    }
+    sc.validate()
+        .map_err(|p| bad(format!("invalid scenario: {}", p.join("; "))))?;
+    Ok(sc)
+}
+
+/// `none`, `local` (± 10 km about the nominal start) or `wide` (anywhere, by the
+/// family's rules).
+fn randomisation(r: &str) -> PyResult<Randomisation> {
+    Ok(match r {
+        "none" => Randomisation::None,
+        "local" => Randomisation::Local {
+            radius_km: LOCAL_RADIUS_KM,
+        },
+        "wide" => Randomisation::Wide,
+        _ => return Err(bad(format!("randomise is none, local or wide, not `{r}`"))),
+    })
+}
+
+/// The situation `state` starts from (for a picture flown again from it).
+fn situation_of(env: &SimEnv) -> Situation {
+    let st = env.state();
+    Situation {
+        uavs: st.uavs.iter().map(|u| [u.pos.x, u.pos.y]).collect(),
+        sams: st.sams.iter().map(|s| [s.pos.x, s.pos.y]).collect(),
+    }
+}
+
+/// How an episode ended, as the vector env's code: 0 not, 1 success, 2 failure,
+/// 3 truncated.
+fn outcome_code(o: Option<&Outcome>) -> i8 {
+    match o {
+        None => 0,
+        Some(Outcome::Success) => 1,
+        Some(Outcome::Failure { .. }) => 2,
+        Some(Outcome::Truncated) => 3,
+    }
+}
+
+/// One environment of a built-in scenario.
+#[pyclass(module = "sead_gym._sead")]
+pub struct Env {
+    env: SimEnv,
+    /// The episode's start, once reset (what `render` flies again).
+    start: Option<Situation>,
+    /// The episode's actions so far.
+    actions: Vec<Vec<f32>>,
+}
+
+#[pymethods]
+impl Env {
+    #[new]
+    #[pyo3(signature = (scenario, observation=None, action_frame=None, randomise=None, package=None, map_size_km=None))]
+    fn new(
+        scenario: &str,
+        observation: Option<&str>,
+        action_frame: Option<&str>,
+        randomise: Option<&str>,
+        package: Option<(usize, usize, usize, usize)>,
+        map_size_km: Option<f64>,
+    ) -> PyResult<Env> {
+        let sc = scenario_of(
+            scenario,
+            observation,
+            action_frame,
+            randomise,
+            package,
+            map_size_km,
+        )?;
+        Ok(Env {
+            env: SimEnv::new(sc).map_err(bad)?,
+            start: None,
+            actions: Vec::new(),
+        })
+    }
+
+    /// Length of the observation.
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.env.scenario().obs_dim()
+    }
+
+    /// Length of the action (heading and speed per UAV, each in [-1, 1]).
+    #[getter]
+    fn act_dim(&self) -> usize {
+        self.env.scenario().act_dim()
+    }
+
+    /// Rows of the observation a policy takes one at a time (one per UAV under the
+    /// `unit` layouts, else 1).
+    #[getter]
+    fn rows(&self) -> usize {
+        self.env.scenario().policy_rows()
+    }
+
+    /// The observation layout's name and version, as ONNX metadata records them.
+    #[getter]
+    fn layout(&self) -> (String, u32) {
+        let l = self.env.scenario().observation;
+        (l.name().to_string(), l.version())
+    }
+
+    /// The action layout string, as ONNX metadata records it.
+    #[getter]
+    fn action_layout(&self) -> String {
+        action_layout(self.env.scenario())
+    }
+
+    /// The observation's feature names, in order.
+    #[getter]
+    fn feature_names(&self) -> Vec<String> {
+        let sc = self.env.scenario();
+        sc.observation.feature_names(sc)
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn scenario(&self) -> String {
+        self.env.scenario().name.clone()
+    }
+
+    /// Each UAV's role (`fighter`, `jammer`, `decoy`), in order.
+    #[getter]
+    fn roles(&self) -> Vec<String> {
+        let sc = self.env.scenario();
+        sc.uavs
+            .iter()
+            .map(|u| u.role.as_str().to_string())
+            .collect()
+    }
+
+    /// The step cap (an episode reaching it is truncated).
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.env.scenario().max_steps
+    }
+
+    /// Sets how the next random starts are drawn: `none`, `local` or `wide`.
+    fn set_randomise(&mut self, randomise: &str) -> PyResult<()> {
+        let r = randomisation(randomise)?;
+        self.env.set_randomisation(r);
+        Ok(())
+    }
+
+    /// Whether each UAV is alive.
+    fn alive(&self) -> Vec<bool> {
+        self.env.state().uavs.iter().map(|u| u.alive).collect()
+    }
+
+    /// Gymnasium `reset`: a start drawn by the scenario's randomisation (re-seeded with
+    /// `seed`, else its stream goes on), or `situation` (JSON: `{"uavs": [[x, y], …],
+    /// "sams": [[x, y], …]}` in km) checked first. Returns the observation and the info
+    /// as JSON.
+    #[pyo3(signature = (seed=None, situation=None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        situation: Option<&str>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, String)> {
+        let (obs, info) = match situation {
+            Some(s) => {
+                let s: Situation =
+                    serde_json::from_str(s).map_err(|e| bad(format!("situation: {e}")))?;
+                self.env.reset_to(&s).map_err(bad)?
+            }
+            None => self.env.reset(seed),
+        };
+        self.start = Some(situation_of(&self.env));
+        self.actions.clear();
+        let info = serde_json::to_string(&info).map_err(bad)?;
+        Ok((obs.into_pyarray(py), info))
+    }
+
+    /// Gymnasium `step`: `(obs, reward, terminated, truncated, info)`, the info as JSON
+    /// (`step`, `events`, `outcome`).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: PyReadonlyArray1<'py, f32>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, String)> {
+        if self.start.is_none() {
+            return Err(bad("call reset before step"));
+        }
+        let a = action.as_array().to_vec();
+        let r: StepResult = self.env.step(&a).map_err(bad)?;
+        self.actions.push(a);
+        let info = serde_json::to_string(&r.info).map_err(bad)?;
+        Ok((
+            r.obs.into_pyarray(py),
+            r.reward,
+            r.terminated,
+            r.truncated,
+            info,
+        ))
+    }
+
+    /// The episode so far as the project's SVG picture: its actions flown again from its
+    /// start, so the picture is the simulator's own.
+    #[pyo3(signature = (title=None))]
+    fn render_svg(&self, title: Option<&str>) -> PyResult<String> {
+        let (mission, plan) = self.replayed()?;
+        let title = title.map_or_else(|| mission.scenario().name.clone(), str::to_string);
+        Ok(sead_planner::render::plan_svg(&mission, &plan, &title))
+    }
+
+    /// [`Env::render_svg`] as an `[height, width, 3]` array of bytes (Gymnasium's
+    /// `rgb_array` frame).
+    #[pyo3(signature = (title=None))]
+    fn render_rgb<'py>(
+        &self,
+        py: Python<'py>,
+        title: Option<&str>,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        let (w, h, rgba) =
+            sead_planner::render::svg_to_rgba(&self.render_svg(title)?).map_err(bad)?;
+        let rgb: Vec<u8> = rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        let a = numpy::ndarray::Array3::from_shape_vec((h as usize, w as usize, 3), rgb)
+            .map_err(bad)?;
+        Ok(a.into_pyarray(py))
+    }
+
+    /// [`Env::render_svg`] as PNG bytes.
+    #[pyo3(signature = (title=None))]
+    fn render_png(&self, title: Option<&str>) -> PyResult<Vec<u8>> {
+        sead_planner::render::svg_to_png(&self.render_svg(title)?).map_err(bad)
+    }
+}
+
+impl Env {
+    fn replayed(&self) -> PyResult<(Mission, sead_planner::planner::Plan)> {
+        let start = self.start.clone().ok_or_else(|| bad("call reset first"))?;
+        let mission = Mission::new(self.env.scenario().clone(), start).map_err(bad)?;
+        let plan = plan_mission(&mission, &Replay(self.actions.clone())).map_err(bad)?;
+        Ok((mission, plan))
+    }
+}
+
+/// N environments of one scenario stepped together.
+#[pyclass(module = "sead_gym._sead")]
+pub struct VecEnv {
+    envs: Vec<SimEnv>,
+    /// Ended at the last step: reset by the next (Gymnasium's `NEXT_STEP` autoreset).
+    ended: Vec<bool>,
+    obs_dim: usize,
+    act_dim: usize,
+}
+
+#[pymethods]
+impl VecEnv {
+    #[new]
+    #[pyo3(signature = (scenario, num_envs, observation=None, action_frame=None, randomise=None, package=None, map_size_km=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        scenario: &str,
+        num_envs: usize,
+        observation: Option<&str>,
+        action_frame: Option<&str>,
+        randomise: Option<&str>,
+        package: Option<(usize, usize, usize, usize)>,
+        map_size_km: Option<f64>,
+    ) -> PyResult<VecEnv> {
+        if num_envs == 0 {
+            return Err(bad("num_envs must be at least 1"));
+        }
+        let sc = scenario_of(
+            scenario,
+            observation,
+            action_frame,
+            randomise,
+            package,
+            map_size_km,
+        )?;
+        let envs = (0..num_envs)
+            .map(|_| SimEnv::new(sc.clone()))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(bad)?;
+        Ok(VecEnv {
+            ended: vec![false; num_envs],
+            obs_dim: sc.obs_dim(),
+            act_dim: sc.act_dim(),
+            envs,
+        })
+    }
+
+    /// Environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Length of one observation.
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Length of one action.
+    #[getter]
+    fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    /// Resets every environment: environment `i` with the seed derived from
+    /// `(seed, i)` (`None`: each goes on with its stream). Returns `obs [N, obs_dim]`.
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let d = self.obs_dim;
+        let obs = py.detach(|| {
+            let mut obs = Vec::with_capacity(self.envs.len() * d);
+            for (i, env) in self.envs.iter_mut().enumerate() {
+                let s = seed.map(|s| Rng::derive(s, i as u64).next_u64());
+                obs.extend(env.reset(s).0);
+            }
+            obs
+        });
+        self.ended.iter_mut().for_each(|e| *e = false);
+        let n = self.envs.len();
+        Ok(Array2::from_shape_vec((n, d), obs)
+            .map_err(bad)?
+            .into_pyarray(py))
+    }
+
+    /// Steps every environment with its row of `actions [N, act_dim]`. An environment
+    /// whose episode ended at the last call is reset instead (its action ignored;
+    /// reward 0, neither flag). Returns `(obs [N, obs_dim], rewards [N],
+    /// terminated [N], truncated [N], outcome [N])`, the outcome coded 0 (going on),
+    /// 1 success, 2 failure, 3 truncated.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<i8>>,
+    )> {
+        let (n, d, a) = (self.envs.len(), self.obs_dim, self.act_dim);
+        if actions.shape() != [n, a] {
+            return Err(bad(format!(
+                "actions must be [{n}, {a}], not {:?}",
+                actions.shape()
+            )));
+        }
+        let owned;
+        let flat: &[f32] = match actions.as_slice() {
+            Ok(s) => s,
+            Err(_) => {
+                owned = actions.as_array().iter().copied().collect::<Vec<f32>>();
+                &owned
+            }
+        };
+        let (envs, ended) = (&mut self.envs, &mut self.ended);
+        let out = py.detach(|| -> Result<_, String> {
+            let mut obs = Vec::with_capacity(n * d);
+            let mut rew = vec![0.0f64; n];
+            let mut term = vec![false; n];
+            let mut trunc = vec![false; n];
+            let mut code = vec![0i8; n];
+            for (i, env) in envs.iter_mut().enumerate() {
+                if ended[i] {
+                    obs.extend(env.reset(None).0);
+                    ended[i] = false;
+                    continue;
+                }
+                let r = env
+                    .step(&flat[i * a..(i + 1) * a])
+                    .map_err(|e| e.to_string())?;
+                rew[i] = r.reward;
+                term[i] = r.terminated;
+                trunc[i] = r.truncated;
+                code[i] = outcome_code(r.info.outcome.as_ref());
+                ended[i] = r.terminated || r.truncated;
+                obs.extend(r.obs);
+            }
+            Ok((obs, rew, term, trunc, code))
+        });
+        let (obs, rew, term, trunc, code) = out.map_err(bad)?;
+        Ok((
+            Array2::from_shape_vec((n, d), obs)
+                .map_err(bad)?
+                .into_pyarray(py),
+            rew.into_pyarray(py),
+            term.into_pyarray(py),
+            trunc.into_pyarray(py),
+            code.into_pyarray(py),
+        ))
+    }
+}
+
+/// The seed [`VecEnv::reset`] gives environment `i` for `seed`.
+#[pyfunction]
+fn derived_seed(seed: u64, i: u64) -> u64 {
+    Rng::derive(seed, i).next_u64()
+}
+
+/// The module.
+#[pymodule]
+fn _sead(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Env>()?;
+    m.add_class::<VecEnv>()?;
+    m.add_function(wrap_pyfunction!(derived_seed, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Issue 27: builds the Python package (python/, PyO3 + maturin) into its own venv
+# (.cache/venv-gym, from python/requirements-test.txt) and runs its tests: Gymnasium's
+# and PettingZoo's API checkers on every environment, and the same episodes, bit for
+# bit, as the Rust simulator's (examples/episode_digests.rs). Extra arguments go to
+# pytest.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+venv="${SEAD_CACHE_DIR:-$root/.cache}/venv-gym"
+req="$root/python/requirements-test.txt"
+stamp="$venv/.requirements.sha256"
+want=$(sha256sum "$req" | cut -d' ' -f1)
+if ! [ -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  python3 -m venv "$venv"
+  "$venv/bin/python" -m pip install --disable-pip-version-check -q -r "$req"
+  echo "$want" > "$stamp"
+fi
+# The extension crate keeps the root's rules: rustfmt and clippy -D warnings.
+export CARGO_TARGET_DIR="$root/target"
+(cd python && cargo fmt -- --check && cargo clippy --locked --release --quiet -- -D warnings)
+# The extension, built with the venv's maturin into the venv (one shared target/).
+(cd python && VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" maturin develop --release --locked -q)
+cargo build --release --locked --quiet --example episode_digests
+export SEAD_EPISODE_DIGESTS="$root/target/release/examples/episode_digests"
+"$venv/bin/python" -m pytest -q python/tests "$@"
