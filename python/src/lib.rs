@@ -83,6 +83,21 @@ fn scenario_of(
     Ok(sc)
 }
 
+/// The scenario a model with ONNX `metadata` plays, with its layout and action frame,
+/// checked by the server's own loader (an unknown contract or layout is refused, and
+/// says why); `randomise` as [`scenario_of`]'s.
+fn scenario_for_model(
+    metadata: &std::collections::BTreeMap<String, String>,
+    randomise: Option<&str>,
+) -> PyResult<Scenario> {
+    let meta = sead_planner::policy::PolicyMeta::from_props(metadata).map_err(bad)?;
+    let mut sc = meta.scenario().map_err(bad)?;
+    if let Some(r) = randomise {
+        sc.randomisation = randomisation(r)?;
+    }
+    Ok(sc)
+}
+
 /// `none`, `local` (± 10 km about the nominal start) or `wide` (anywhere, by the
 /// family's rules).
 fn randomisation(r: &str) -> PyResult<Randomisation> {
@@ -146,6 +161,22 @@ impl Env {
             package,
             map_size_km,
         )?;
+        Ok(Env {
+            env: SimEnv::new(sc).map_err(bad)?,
+            start: None,
+            actions: Vec::new(),
+        })
+    }
+
+    /// The environment a model with ONNX `metadata` (its `metadata_props`) plays: its
+    /// scenario, observation layout and action frame.
+    #[staticmethod]
+    #[pyo3(signature = (metadata, randomise=None))]
+    fn for_model(
+        metadata: std::collections::BTreeMap<String, String>,
+        randomise: Option<&str>,
+    ) -> PyResult<Env> {
+        let sc = scenario_for_model(&metadata, randomise)?;
         Ok(Env {
             env: SimEnv::new(sc).map_err(bad)?,
             start: None,
@@ -343,9 +374,6 @@ impl VecEnv {
         package: Option<(usize, usize, usize, usize)>,
         map_size_km: Option<f64>,
     ) -> PyResult<VecEnv> {
-        if num_envs == 0 {
-            return Err(bad("num_envs must be at least 1"));
-        }
         let sc = scenario_of(
             scenario,
             observation,
@@ -354,16 +382,19 @@ impl VecEnv {
             package,
             map_size_km,
         )?;
-        let envs = (0..num_envs)
-            .map(|_| SimEnv::new(sc.clone()))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(bad)?;
-        Ok(VecEnv {
-            ended: vec![false; num_envs],
-            obs_dim: sc.obs_dim(),
-            act_dim: sc.act_dim(),
-            envs,
-        })
+        VecEnv::of(sc, num_envs)
+    }
+
+    /// `num_envs` environments of what a model with ONNX `metadata` plays (see
+    /// [`Env::for_model`]).
+    #[staticmethod]
+    #[pyo3(signature = (metadata, num_envs, randomise=None))]
+    fn for_model(
+        metadata: std::collections::BTreeMap<String, String>,
+        num_envs: usize,
+        randomise: Option<&str>,
+    ) -> PyResult<VecEnv> {
+        VecEnv::of(scenario_for_model(&metadata, randomise)?, num_envs)
     }
 
     /// Environments.
@@ -403,6 +434,30 @@ impl VecEnv {
         });
         self.ended.iter_mut().for_each(|e| *e = false);
         let n = self.envs.len();
+        Ok(Array2::from_shape_vec((n, d), obs)
+            .map_err(bad)?
+            .into_pyarray(py))
+    }
+
+    /// Resets environment `i` with `seeds[i]` exactly (one seed per environment: the
+    /// starts of an evaluation). Returns `obs [N, obs_dim]`.
+    fn reset_each<'py>(
+        &mut self,
+        py: Python<'py>,
+        seeds: Vec<u64>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let (n, d) = (self.envs.len(), self.obs_dim);
+        if seeds.len() != n {
+            return Err(bad(format!("{} seeds for {n} environments", seeds.len())));
+        }
+        let obs = py.detach(|| {
+            let mut obs = Vec::with_capacity(n * d);
+            for (env, &s) in self.envs.iter_mut().zip(&seeds) {
+                obs.extend(env.reset(Some(s)).0);
+            }
+            obs
+        });
+        self.ended.iter_mut().for_each(|e| *e = false);
         Ok(Array2::from_shape_vec((n, d), obs)
             .map_err(bad)?
             .into_pyarray(py))
@@ -475,6 +530,24 @@ impl VecEnv {
             trunc.into_pyarray(py),
             code.into_pyarray(py),
         ))
+    }
+}
+
+impl VecEnv {
+    fn of(sc: Scenario, num_envs: usize) -> PyResult<VecEnv> {
+        if num_envs == 0 {
+            return Err(bad("num_envs must be at least 1"));
+        }
+        let envs = (0..num_envs)
+            .map(|_| SimEnv::new(sc.clone()))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(bad)?;
+        Ok(VecEnv {
+            ended: vec![false; num_envs],
+            obs_dim: sc.obs_dim(),
+            act_dim: sc.act_dim(),
+            envs,
+        })
     }
 }
 
