@@ -96,6 +96,25 @@ def test_the_same_episodes_bit_for_bit_as_the_rust_simulator(env_id: str, random
     assert len({json.dumps(w["outcome"], sort_keys=True) for w in want}) > 1
 
 
+@pytest.mark.parametrize("scenario", ["strike", "strike-fixed-wing"])
+def test_the_strike_family_bit_for_bit_and_its_agents_see_their_rows(scenario: str) -> None:
+    from sead_gym.strike import StrikeParallelEnv
+
+    n = EPISODES
+    want = rust_episodes(scenario, n, 30_000, "wide")
+    env = sead_gym.SeadEnv(scenario=scenario, randomise="wide")
+    got = [python_episode(env, 30_000 + k) for k in range(n)]
+    for w, g in zip(want, got):
+        assert w == g, f"{scenario} seed {w['seed']}"
+    # The PettingZoo env's agents see the rows of the same observation.
+    par = StrikeParallelEnv(scenario=scenario, randomise="wide")
+    obs, _ = par.reset(seed=30_000)
+    full, _ = env.reset(seed=30_000)
+    rows = full.reshape(len(par.possible_agents), -1)
+    for i, agent in enumerate(par.possible_agents):
+        np.testing.assert_array_equal(obs[agent], rows[i])
+
+
 def test_the_vector_env_steps_as_single_envs_and_autoresets_next_step() -> None:
     n, steps = 8, 1100
     venv = SeadVectorEnv(num_envs=n, scenario="fighter-decoy")
