@@ -28,6 +28,16 @@ def spaces_of(env: Any) -> tuple[spaces.Box, spaces.Box]:
     return obs, act
 
 
+def _info(raw: str) -> dict[str, Any]:
+    """The engine's info: ``step``, ``events`` and, only once the episode has ended,
+    ``outcome`` (a key of one type whenever present, as Gymnasium's vector envs need
+    to merge infos)."""
+    info = json.loads(raw)
+    if info.get("outcome") is None:
+        info.pop("outcome", None)
+    return info
+
+
 class SeadEnv(gymnasium.Env):
     """A built-in scenario of the crate's simulator.
 
@@ -35,7 +45,8 @@ class SeadEnv(gymnasium.Env):
     "randomise": "local" | "wide" | "none"})``: a start drawn by the randomisation
     (re-seeded by ``seed``, else its stream goes on), or the situation given (km),
     checked. ``step(action)`` returns ``(obs, reward, terminated, truncated, info)``,
-    ``info`` holding ``step``, the step's ``events`` and, at the end, the ``outcome``.
+    ``info`` holding ``step``, the step's ``events`` and, at the end only, the
+    ``outcome``.
     ``render()`` is the project's picture of the episode so far (``rgb_array``: an
     ``[H, W, 3]`` array; ``svg``: the SVG document).
 
@@ -75,14 +86,14 @@ class SeadEnv(gymnasium.Env):
         obs, info = self._env.reset(
             seed, json.dumps(situation) if situation is not None else None
         )
-        return obs, json.loads(info)
+        return obs, _info(info)
 
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.ascontiguousarray(action, dtype=np.float32).reshape(-1)
         obs, reward, terminated, truncated, info = self._env.step(a)
-        return obs, float(reward), bool(terminated), bool(truncated), json.loads(info)
+        return obs, float(reward), bool(terminated), bool(truncated), _info(info)
 
     def render(self) -> np.ndarray | str | None:
         if self.render_mode == "rgb_array":

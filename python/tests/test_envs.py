@@ -69,7 +69,7 @@ def test_every_registered_env_passes_gymnasiums_checker(env_id: str) -> None:
     check_env(env.unwrapped)
     obs, info = env.reset(seed=3)
     assert env.observation_space.contains(obs)
-    assert info == {"step": 0, "events": [], "outcome": None} or info["step"] == 0
+    assert info["step"] == 0 and "outcome" not in info
     frame = env.render()
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
     svg = gymnasium.make(env_id, render_mode="svg")
@@ -139,7 +139,7 @@ def test_the_vector_env_steps_as_single_envs_and_autoresets_next_step() -> None:
                 o, r, te, tr, inf = e.step(a[i])
                 assert (rew[i], term[i], trunc[i]) == (r, te, tr)
                 assert info["outcome"][i] == {None: 0, "success": 1, "failure": 2, "truncated": 3}[
-                    (inf["outcome"] or {}).get("status")
+                    inf.get("outcome", {}).get("status")
                 ]
             np.testing.assert_array_equal(obs[i], o)
         ended = term | trunc
