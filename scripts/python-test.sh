@@ -20,6 +20,7 @@ fi
 # The extension crate keeps the root's rules: rustfmt and clippy -D warnings.
 export CARGO_TARGET_DIR="$root/target"
 (cd python && cargo fmt -- --check && cargo clippy --locked --release --quiet -- -D warnings)
+python3 scripts/code-size.py --root python/src
 # The extension, built with the venv's maturin into the venv (one shared target/).
 (cd python && VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" maturin develop --release --locked -q)
 cargo build --release --locked --quiet --example episode_digests
