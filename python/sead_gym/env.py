@@ -28,6 +28,13 @@ def spaces_of(env: Any) -> tuple[spaces.Box, spaces.Box]:
     return obs, act
 
 
+def _plain(x: Any) -> Any:
+    """numpy arrays and scalars in a situation, as JSON takes them."""
+    if hasattr(x, "tolist"):
+        return x.tolist()
+    raise TypeError(f"{type(x).__name__} in a situation")
+
+
 def _info(raw: str) -> dict[str, Any]:
     """The engine's info: ``step``, ``events`` and, only once the episode has ended,
     ``outcome`` (a key of one type whenever present, as Gymnasium's vector envs need
@@ -48,7 +55,10 @@ class SeadEnv(gymnasium.Env):
     ``info`` holding ``step``, the step's ``events`` and, at the end only, the
     ``outcome``.
     ``render()`` is the project's picture of the episode so far (``rgb_array``: an
-    ``[H, W, 3]`` array; ``svg``: the SVG document).
+    ``[H, W, 3]`` array; ``svg``: the SVG document), its actions flown again; an
+    episode under way is drawn to this step (its caption then reads "truncated").
+    The first reset without a seed seeds from entropy (Gymnasium's rule); later ones
+    go on with the stream. ``randomise`` in the options applies to that reset only.
 
     The observation layout and action frame default to the scenario's; ``layout`` and
     ``action_layout`` are the names the ONNX metadata of a model for it must carry.
@@ -67,6 +77,9 @@ class SeadEnv(gymnasium.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode is one of {self.metadata['render_modes']}")
         self._env = _sead.Env(scenario, observation, action_frame, randomise)
+        #: How starts are drawn unless a reset's options say otherwise.
+        self.randomise = self._env.randomise
+        self._seeded = False
         self.observation_space, self.action_space = spaces_of(self._env)
         self.render_mode = render_mode
         self.scenario = self._env.scenario
@@ -79,12 +92,20 @@ class SeadEnv(gymnasium.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        options = options or {}
-        if "randomise" in options:
-            self._env.set_randomise(options["randomise"])
+        if seed is None and not self._seeded:
+            # Gymnasium's rule: the first reset without a seed seeds from entropy
+            # (through `np_random`, which `super().reset` just seeded so).
+            seed = int(self.np_random.integers(2**63))
+        self._seeded = True
+        options = dict(options or {})
+        unknown = set(options) - {"situation", "randomise"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}: situation, randomise")
+        # An option for this reset only.
+        self._env.set_randomise(options.get("randomise", self.randomise))
         situation = options.get("situation")
         obs, info = self._env.reset(
-            seed, json.dumps(situation) if situation is not None else None
+            seed, json.dumps(situation, default=_plain) if situation is not None else None
         )
         return obs, _info(info)
 

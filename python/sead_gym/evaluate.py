@@ -37,13 +37,16 @@ def fly_chunk(model: bytes, seeds: Sequence[int], randomise: str | None) -> list
     meta = session.get_modelmeta().custom_metadata_map
     n = len(seeds)
     venv = _sead.VecEnv.for_model(meta, n, randomise)
+    # One row per UAV under the `unit` layouts: the model takes rows, not packages.
+    row = int(meta["sead.obs_dim"])
     obs = venv.reset_each(list(seeds))
     done = np.zeros(n, dtype=bool)
     code = np.zeros(n, dtype=np.int8)
     steps = np.zeros(n, dtype=np.int64)
     t = 0
     while not done.all():
-        action = session.run(["action"], {"obs": obs})[0]
+        rows = np.ascontiguousarray(obs.reshape(-1, row))
+        action = session.run(["action"], {"obs": rows})[0].reshape(n, venv.act_dim)
         obs, _, term, trunc, outcome = venv.step(np.ascontiguousarray(action, dtype=np.float32))
         t += 1
         now = (term | trunc) & ~done

@@ -69,6 +69,18 @@ def add_contract(src: str, dst: str, env: Any, model_name: str, **kw: Any) -> No
             "`obs` and outputs `action` and `value`"
         )
     meta = contract_metadata(env, model_name, **kw)
+    want = {
+        "obs": int(meta["sead.obs_dim"]),
+        "action": int(meta["sead.act_dim"]),
+        "value": 1,
+    }
+    shapes = {v.name: _dims(v) for v in list(model.graph.input) + list(model.graph.output)}
+    for name, width in want.items():
+        dims = shapes[name]
+        if len(dims) != 2 or dims[1] != width or isinstance(dims[0], int) and dims[0] > 0:
+            raise ValueError(
+                f"`{name}` is {dims}: the contract needs [N, {width}] with N dynamic"
+            )
     keep = [p for p in model.metadata_props if p.key not in meta]
     del model.metadata_props[:]
     model.metadata_props.extend(keep)
@@ -80,8 +92,14 @@ def add_contract(src: str, dst: str, env: Any, model_name: str, **kw: Any) -> No
 
 def _inner(env: Any) -> Any:
     e = getattr(env, "unwrapped", env)
-    inner = getattr(e, "_env", None)
-    if inner is None or not hasattr(inner, "layout"):
-        # A vector env: a probe of the same scenario carries the contract.
-        raise TypeError("pass a SeadEnv or a StrikeParallelEnv (or their wrappers)")
-    return inner
+    # A vector env: its probe, a single env of the same scenario, carries the contract.
+    for attr in ("_env", "_probe"):
+        inner = getattr(e, attr, None)
+        if inner is not None and hasattr(inner, "layout"):
+            return inner
+    raise TypeError("pass a SeadEnv, a SeadVectorEnv or a StrikeParallelEnv (or their wrappers)")
+
+
+def _dims(value_info: Any) -> list[Any]:
+    """A graph input's or output's dimensions: an int, or a name when dynamic."""
+    return [d.dim_param or d.dim_value for d in value_info.type.tensor_type.shape.dim]

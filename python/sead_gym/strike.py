@@ -19,6 +19,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from sead_gym import _sead
+from sead_gym.env import _info, _plain
 
 
 class StrikeParallelEnv(ParallelEnv):
@@ -40,7 +41,10 @@ class StrikeParallelEnv(ParallelEnv):
     ) -> None:
         if not scenario.startswith("strike"):
             raise ValueError("the strike family: `strike` or `strike-fixed-wing`")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode is one of {self.metadata['render_modes']}")
         self._env = _sead.Env(scenario, observation, None, randomise, package, map_size_km)
+        self.randomise = self._env.randomise
         self.render_mode = render_mode
         roles = self._env.roles
         counts: dict[str, int] = {}
@@ -71,15 +75,15 @@ class StrikeParallelEnv(ParallelEnv):
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
-        options = options or {}
-        if "randomise" in options:
-            self._env.set_randomise(options["randomise"])
+        # Other keys are ignored: PettingZoo's API test passes options of its own.
+        options = dict(options or {})
+        self._env.set_randomise(options.get("randomise", self.randomise))
         situation = options.get("situation")
         obs, info = self._env.reset(
-            seed, json.dumps(situation) if situation is not None else None
+            seed, json.dumps(situation, default=_plain) if situation is not None else None
         )
         self.agents = list(self.possible_agents)
-        info = json.loads(info)
+        info = _info(info)
         return self._split(obs), {a: dict(info) for a in self.agents}
 
     def step(self, actions: dict[str, np.ndarray]) -> tuple[
@@ -94,7 +98,7 @@ class StrikeParallelEnv(ParallelEnv):
             i = self._index[agent]
             a[2 * i : 2 * i + 2] = np.asarray(act, dtype=np.float32).reshape(2)
         obs, reward, terminated, truncated, info = self._env.step(a)
-        info = json.loads(info)
+        info = _info(info)
         alive = self._env.alive()
         ended = terminated or truncated
         live = self.agents

@@ -97,7 +97,7 @@ pub(crate) fn scenario_for_model(
 
 /// `none`, `local` (± 10 km about the nominal start) or `wide` (anywhere, by the
 /// family's rules).
-fn randomisation(r: &str) -> PyResult<Randomisation> {
+pub(crate) fn randomisation(r: &str) -> PyResult<Randomisation> {
     Ok(match r {
         "none" => Randomisation::None,
         "local" => Randomisation::Local {
@@ -106,6 +106,15 @@ fn randomisation(r: &str) -> PyResult<Randomisation> {
         "wide" => Randomisation::Wide,
         _ => return Err(bad(format!("randomise is none, local or wide, not `{r}`"))),
     })
+}
+
+/// The name [`randomisation`] parses.
+pub(crate) fn randomisation_name(r: Randomisation) -> &'static str {
+    match r {
+        Randomisation::None => "none",
+        Randomisation::Local { .. } => "local",
+        Randomisation::Wide => "wide",
+    }
 }
 
 /// The situation `state` starts from (for a picture flown again from it).
@@ -242,6 +251,12 @@ impl Env {
         self.env.scenario().max_steps
     }
 
+    /// How random starts are drawn now: `none`, `local` or `wide`.
+    #[getter]
+    fn randomise(&self) -> &'static str {
+        randomisation_name(self.env.scenario().randomisation)
+    }
+
     /// Sets how the next random starts are drawn: `none`, `local` or `wide`.
     fn set_randomise(&mut self, randomise: &str) -> PyResult<()> {
         let r = randomisation(randomise)?;
@@ -269,6 +284,9 @@ impl Env {
             Some(s) => {
                 let s: Situation =
                     serde_json::from_str(s).map_err(|e| bad(format!("situation: {e}")))?;
+                if let Some(seed) = seed {
+                    self.env.set_seed(seed);
+                }
                 self.env.reset_to(&s).map_err(bad)?
             }
             None => self.env.reset(seed),
@@ -304,7 +322,8 @@ impl Env {
     }
 
     /// The episode so far as the project's SVG picture: its actions flown again from its
-    /// start, so the picture is the simulator's own.
+    /// start, so the picture is the simulator's own (an episode under way is drawn to
+    /// this step, its outcome "truncated").
     #[pyo3(signature = (title=None))]
     fn render_svg(&self, title: Option<&str>) -> PyResult<String> {
         let (mission, plan) = self.replayed()?;
@@ -339,10 +358,29 @@ impl Env {
 }
 
 impl Env {
+    /// The episode so far as a plan: its actions flown again from its start — to its
+    /// end if it has ended, else to this step only (the picture's outcome then reads
+    /// "truncated": cut at this step, the mission under way).
     fn replayed(&self) -> PyResult<(Mission, sead_planner::planner::Plan)> {
         let start = self.start.clone().ok_or_else(|| bad("call reset first"))?;
-        let mission = Mission::new(self.env.scenario().clone(), start).map_err(bad)?;
-        let plan = plan_mission(&mission, &Replay(self.actions.clone())).map_err(bad)?;
+        let mut sc = self.env.scenario().clone();
+        let so_far = self.actions.len() as u32;
+        if !self.env.is_done() {
+            sc.max_steps = so_far.max(1);
+        }
+        let mission = Mission::new(sc, start).map_err(bad)?;
+        let mut plan = plan_mission(&mission, &Replay(self.actions.clone())).map_err(bad)?;
+        if so_far == 0 {
+            // Nothing flown yet: the start alone.
+            plan.steps = 0;
+            plan.mission_time_s = 0.0;
+            plan.decisions.clear();
+            plan.actions.clear();
+            plan.events.retain(|e| e.step == 0);
+            for t in &mut plan.tracks {
+                t.truncate(1);
+            }
+        }
         Ok((mission, plan))
     }
 }

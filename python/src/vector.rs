@@ -57,6 +57,20 @@ impl VecEnv {
         VecEnv::of(scenario_for_model(&metadata, randomise)?, num_envs)
     }
 
+    /// Sets how the next random starts of every environment are drawn: `none`,
+    /// `local` or `wide`.
+    fn set_randomise(&mut self, randomise: &str) -> PyResult<()> {
+        let r = crate::randomisation(randomise)?;
+        self.envs.iter_mut().for_each(|e| e.set_randomisation(r));
+        Ok(())
+    }
+
+    /// How random starts are drawn now.
+    #[getter]
+    fn randomise(&self) -> &'static str {
+        crate::randomisation_name(self.envs[0].scenario().randomisation)
+    }
+
     /// Environments.
     #[getter]
     fn num_envs(&self) -> usize {
@@ -147,14 +161,12 @@ impl VecEnv {
                 actions.shape()
             )));
         }
-        let owned;
-        let flat: &[f32] = match actions.as_slice() {
-            Ok(s) => s,
-            Err(_) => {
-                owned = actions.as_array().iter().copied().collect::<Vec<f32>>();
-                &owned
-            }
+        // A copy: the GIL is released below, and another thread may write the array.
+        let owned: Vec<f32> = match actions.as_slice() {
+            Ok(s) => s.to_vec(),
+            Err(_) => actions.as_array().iter().copied().collect(),
         };
+        let flat = owned.as_slice();
         let (envs, ended) = (&mut self.envs, &mut self.ended);
         let out = py.detach(|| -> Result<_, String> {
             let mut obs = Vec::with_capacity(n * d);

@@ -104,8 +104,10 @@ def test_the_strike_family_bit_for_bit_and_its_agents_see_their_rows(scenario: s
     want = rust_episodes(scenario, n, 30_000, "wide")
     env = sead_gym.SeadEnv(scenario=scenario, randomise="wide")
     got = [python_episode(env, 30_000 + k) for k in range(n)]
+    assert len(want) == len(got) == n
     for w, g in zip(want, got):
         assert w == g, f"{scenario} seed {w['seed']}"
+    assert len({json.dumps(w["outcome"], sort_keys=True) for w in want}) > 1
     # The PettingZoo env's agents see the rows of the same observation.
     par = StrikeParallelEnv(scenario=scenario, randomise="wide")
     obs, _ = par.reset(seed=30_000)
@@ -145,6 +147,47 @@ def test_the_vector_env_steps_as_single_envs_and_autoresets_next_step() -> None:
         ended = term | trunc
     assert saw_reset
     assert venv.observation_space.shape == (n, venv.single_observation_space.shape[0])
+
+
+def test_the_picture_is_the_episode_so_far() -> None:
+    env = gymnasium.make("sead/FighterJammer-v1", render_mode="svg")
+    env.reset(seed=4)
+    at_start = env.render()
+    for _ in range(10):
+        env.step(np.array([1.0, -1.0, 1.0, -1.0], dtype=np.float32))
+    ten = env.render()
+    for _ in range(10):
+        env.step(np.array([1.0, -1.0, 1.0, -1.0], dtype=np.float32))
+    twenty = env.render()
+    assert len({at_start, ten, twenty}) == 3
+    assert "after 40 s" in ten and "after 80 s" in twenty and "after 0 s" in at_start
+
+
+def test_unseeded_starts_differ_and_options_apply_to_one_reset() -> None:
+    a = gymnasium.make("sead/FighterJammer-v1").unwrapped
+    b = gymnasium.make("sead/FighterJammer-v1").unwrapped
+    assert not np.array_equal(a.reset()[0], b.reset()[0]), "seeded from entropy"
+    v = SeadVectorEnv(num_envs=4, randomise="wide")
+    rows = v.reset()[0]
+    assert len({r.tobytes() for r in rows}) == 4
+    # `randomise` for one reset: the next one draws as the env was made to.
+    nominal = a.reset(seed=2, options={"randomise": "none"})[0]
+    assert np.array_equal(nominal, a.reset(seed=3, options={"randomise": "none"})[0])
+    assert not np.array_equal(a.reset(seed=2)[0], a.reset(seed=3)[0])
+    # A seed with a situation seeds the starts after it.
+    sit = {"uavs": np.array([[40.0, 40.0], [30.0, 30.0]]), "sams": [[80.0, 80.0]]}
+    a.reset(seed=5, options={"situation": sit})
+    after = a.reset()[0]
+    a.reset(seed=5, options={"situation": sit})
+    assert np.array_equal(after, a.reset()[0])
+    with pytest.raises(ValueError, match="unknown reset options"):
+        a.reset(options={"randomize": "wide"})
+    with pytest.raises(TypeError):
+        SeadVectorEnv(num_envs=2, randomize="wide")
+    seeds = [11, 12, 13, 14]
+    each = v.reset(seed=seeds)[0]
+    for i, s in enumerate(seeds):
+        np.testing.assert_array_equal(each[i], b.reset(seed=s, options={"randomise": "wide"})[0])
 
 
 def test_make_vec_builds_the_rust_vector_env() -> None:

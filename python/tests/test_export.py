@@ -113,6 +113,15 @@ def test_a_python_policy_with_the_contract_loads_in_the_server_and_plans(tmp_pat
         proc.wait(timeout=30)
 
 
+def test_the_contract_of_a_vector_env_is_its_single_envs() -> None:
+    from sead_gym.export import contract_metadata
+    from sead_gym.vector import SeadVectorEnv
+
+    single = gymnasium.make("sead/FighterDecoy-v1")
+    vector = SeadVectorEnv(num_envs=3, scenario="fighter-decoy")
+    assert contract_metadata(vector, "m") == contract_metadata(single, "m")
+
+
 def test_an_export_without_the_contract_or_with_the_wrong_names_is_refused(tmp_path: Path) -> None:
     env = gymnasium.make("sead/FighterDecoy-v1")
     raw = tmp_path / "raw.onnx"
@@ -121,6 +130,10 @@ def test_an_export_without_the_contract_or_with_the_wrong_names_is_refused(tmp_p
         [os.environ["SEAD_PLANNER"], "check-model", str(raw)], capture_output=True, text=True
     )
     assert out.returncode != 0 and "sead.contract" in (out.stderr + out.stdout)
+    wide = tmp_path / "wide.onnx"
+    linear_policy(env.observation_space.shape[0] + 1, env.action_space.shape[0], wide)
+    with pytest.raises(ValueError, match=r"`obs` is \['n', 23\]"):
+        add_contract(str(wide), str(tmp_path / "x.onnx"), env, "x")
     model = onnx.load(raw)
     model.graph.output[1].name = "v"
     bad = tmp_path / "bad.onnx"

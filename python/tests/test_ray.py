@@ -10,7 +10,15 @@ import ray
 
 from sead_gym.evaluate import evaluate, evaluate_on_ray
 
-MODEL = Path(__file__).resolve().parents[2] / "models" / "fighter-jammer.onnx"
+MODELS = Path(__file__).resolve().parents[2] / "models"
+MODEL = MODELS / "fighter-jammer.onnx"
+
+
+def test_a_strike_model_is_evaluated_row_by_row() -> None:
+    # The `unit` layout: one row per UAV; the evaluation feeds the model rows.
+    out = evaluate(str(MODELS / "strike.onnx"), list(range(500, 564)), randomise="local")
+    assert len(out) == 64
+    assert sum(c == 1 for _, c, _ in out) / 64 > 0.8
 
 
 def test_ray_with_two_workers_matches_the_single_process_evaluation() -> None:

@@ -266,6 +266,12 @@ impl Env {
         self.done
     }
 
+    /// Re-seeds the generator the random starts are drawn from (Gymnasium's
+    /// `reset(seed=…)` with a situation given: the later starts follow the seed).
+    pub fn set_seed(&mut self, seed: u64) {
+        self.rng = Rng::seed_from_u64(seed);
+    }
+
     /// How the next random starts are drawn (Gymnasium's `reset` option
     /// `randomise`): the scenario's randomisation, changed.
     pub fn set_randomisation(&mut self, randomisation: super::scenario::Randomisation) {
