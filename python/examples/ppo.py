@@ -14,6 +14,7 @@ means the step after an episode's end only resets: those samples are masked out.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -157,6 +158,7 @@ def main() -> None:
                   f"({steps / (time.time() - t0):.0f} steps/s)", flush=True)
             wins = ends = 0
     probe = SeadEnv(a.scenario, a.observation, a.action_frame)
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     torch.onnx.export(
         Export(agent),
         (torch.zeros((1, d)),),
