@@ -11,14 +11,9 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 venv="${SEAD_CACHE_DIR:-$root/.cache}/venv-rllib"
-req="$root/python/requirements-rllib.txt"
-stamp="$venv/.requirements.sha256"
-want=$(sha256sum "$req" | cut -d' ' -f1)
-if ! [ -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
-  python3 -m venv "$venv"
-  "$venv/bin/python" -m pip install --disable-pip-version-check -q -r "$req"
-  echo "$want" > "$stamp"
-fi
+# shellcheck source=lib/venv.sh
+. "$root/scripts/lib/venv.sh"
+ensure_venv "$venv" "$root/python/requirements-rllib.txt"
 export CARGO_TARGET_DIR="$root/target"
 (cd python && VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" maturin develop --release --locked -q)
 what=${1:-ppo}

@@ -95,7 +95,7 @@ pub struct Env {
     #[serde(default)]
     started_at: u32,
     /// The `strike` allocation the `unit_target` layout shows the policy: proposed at
-    /// every start, replaced by the planner's search ([`Env::set_allocation`]).
+    /// every start, or the mission's own ([`Mission::with_allocation`]: the planner's search).
     #[serde(default)]
     allocation: Option<Allocation>,
     /// Training's mixture of package sizes ([`Env::set_package_mixture`]): the chance
@@ -233,17 +233,6 @@ impl Env {
     /// The allocation the observation shows (the `unit_target` layout's).
     pub fn allocation(&self) -> Option<&Allocation> {
         self.allocation.as_ref()
-    }
-
-    /// Flies on under `allocation` (the planner's search candidates); refused, `false`,
-    /// unless the layout reads one and its units match the scenario's.
-    pub fn set_allocation(&mut self, allocation: Allocation) -> bool {
-        let fits = allocation.fits(&self.scenario);
-        if fits {
-            self.allocation = Some(allocation);
-            self.potential = self.potential_now();
-        }
-        fits
     }
 
     /// The scenario.
